@@ -1,0 +1,10 @@
+//! `uq bench` (not built yet).
+
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("uq bench is not built yet")
+}

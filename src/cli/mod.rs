@@ -1,0 +1,60 @@
+//! The command line: one file per subcommand, each with its own `Args` and `run`.
+//! `main` stays thin; a command's work lives in the library modules it calls.
+
+pub mod bench;
+pub mod plan;
+pub mod run;
+pub mod sim;
+pub mod status;
+pub mod summarize;
+pub mod verify;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(name = "uq", version, about = "Verification and validation of DEM angle-of-repose simulations")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run the engine's verification cases against analytic solutions.
+    Verify(verify::Args),
+    /// Measure engine throughput and memory on settled piles.
+    Bench(bench::Args),
+    /// Simulate one scene (e.g. the repose box) and measure its angle of repose.
+    Sim(sim::Args),
+    /// Freeze a study file into a plan of runs.
+    Plan(plan::Args),
+    /// Execute a plan's missing runs on a work pool (resumable, cooperative).
+    Run(run::Args),
+    /// Show done / failed / claimed / pending runs of a results folder.
+    Status(status::Args),
+    /// Turn a results folder into distribution, validation and sensitivity reports.
+    Summarize(summarize::Args),
+}
+
+/// Runs the command. Input errors ([`crate::error::InputError`]) exit with 2, other errors with 1.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Verify(a) => verify::run(a),
+        Command::Bench(a) => bench::run(a),
+        Command::Sim(a) => sim::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Status(a) => status::run(a),
+        Command::Summarize(a) => summarize::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            let input = e.chain().any(|c| c.downcast_ref::<crate::error::InputError>().is_some());
+            eprintln!("error: {e:#}");
+            ExitCode::from(if input { 2 } else { 1 })
+        }
+    }
+}

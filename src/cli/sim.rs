@@ -1,0 +1,10 @@
+//! `uq sim` (not built yet).
+
+use std::process::ExitCode;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {}
+
+pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
+    anyhow::bail!("uq sim is not built yet")
+}

@@ -1,0 +1,1 @@
+//! Study files and plans (`uq plan`). Owned by the study-runner work (issue 4).
