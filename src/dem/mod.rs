@@ -1,2 +1,38 @@
 //! The DEM engine for spheres: a pure library (no files, no threads of its own, no CLI types).
-//! Owned by the engine work (issue 2).
+//!
+//! Laid out by stage, each file one concept:
+//! - state: [`vec3`], [`particles`], [`walls`];
+//! - physics of a pair, as Yade splits it: [`contact_geometry`] (shape pair -> normal, overlap),
+//!   [`material`] (material pair -> stiffness, damping, friction; built once per world from
+//!   [`restitution`]), [`contact_law`] (geometry + physics + [`contact_history`] -> forces);
+//! - search: [`neighbour`] (cell grid + Verlet half list with skin, history beside the pairs);
+//! - the step: [`integrator`] (velocity Verlet), [`timestep`] (collision time, critical step),
+//!   [`guards`] (stability), [`counters`] (per-stage timers), [`world`] (the ordered stages).
+//!
+//! Start at [`World::new`] with a [`WorldConfig`] and a slice of [`ParticleSpec`].
+
+pub mod contact_geometry;
+pub mod contact_history;
+pub mod contact_law;
+pub mod counters;
+pub mod guards;
+pub mod integrator;
+mod interactions;
+pub mod material;
+pub mod neighbour;
+pub mod particles;
+pub mod restitution;
+pub mod timestep;
+pub mod vec3;
+pub mod walls;
+pub mod world;
+
+pub use counters::Counters;
+pub use guards::{EnergyLedger, GuardSettings, Unstable};
+pub use material::{ContactParams, MaterialTable, Stiffness};
+pub use particles::{ParticleSpec, Particles};
+pub use restitution::DampingRelation;
+pub use timestep::{TimeStep, Timing};
+pub use vec3::Vec3;
+pub use walls::{Wall, WallId};
+pub use world::{ParticleView, World, WorldConfig};

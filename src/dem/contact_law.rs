@@ -1,0 +1,112 @@
+//! The contact law (Yade's "law" functor), one for sphere-sphere and sphere-wall contacts
+//! (DESIGN section 1; the study's eq. 1-5):
+//! - normal: `F_n = max(0, K_n s + C_n ds/dt)`, a contact never pulls;
+//! - tangential: incremental spring `F_s,e = F_s(t-dt) - K_s ds`, `ds` the tangential displacement
+//!   of the contact points in the step (rotation included), `K_s = r_K K_n`; the stored spring is
+//!   first turned into the current tangent plane (normal part dropped, length kept);
+//! - Coulomb with static and dynamic friction: a sticking contact holds while
+//!   `|F_s,e| <= mu_s F_n`, else it slides with `|F_s| = mu_d F_n` (the spring reset to that
+//!   force); a sliding contact sticks again once `|F_s,e| <= mu_d F_n`.
+//!
+//! It also books the energy the contact dissipates (dashpot work, spring energy lost at slip).
+//!
+//! Contact onset within a step: the dashpot force jumps from 0 to `C_n ds/dt` when bodies meet,
+//! somewhere inside the step. Velocity Verlet gives that step `dt/2 F(t+dt)` of impulse whatever
+//! the fraction `phi` of the step the bodies actually touched; left alone this is an O(dt) error
+//! in every collision's restitution (the sign set by the phase). The law estimates
+//! `phi = s / (ds/dt dt)` and returns the missing `(phi - 1/2) dt F_damp` as an impulse, and
+//! starts the tangential spring with the displacement of that fraction only. With it a
+//! collision's restitution error is second order in `dt` whatever its phase.
+
+use super::contact_history::TangentialState;
+use super::vec3::Vec3;
+
+/// The constants of one contact at one step.
+#[derive(Clone, Copy, Debug)]
+pub struct LawCoefficients {
+    pub kn: f64,
+    pub cn: f64,
+    pub ks: f64,
+    pub mu_s: f64,
+    pub mu_d: f64,
+}
+
+/// What one evaluation returns besides the updated state.
+#[derive(Clone, Copy, Debug)]
+pub struct LawOutput {
+    /// Total contact force on the first body.
+    pub force: Vec3,
+    /// Energy dissipated by the normal dashpot during the step [J].
+    pub normal_dissipation: f64,
+    /// Spring energy removed by sliding during the step [J].
+    pub friction_dissipation: f64,
+    /// Impulse on the first body, along the normal, that completes the step in which the contact
+    /// began (see [`evaluate`]); 0 for a contact that already touched.
+    pub onset_impulse: Vec3,
+}
+
+/// Evaluates the law for a touching contact.
+/// `n`: unit normal from the first body to the second; `s`: overlap; `vc`: velocity of the first
+/// body's contact point relative to the second's over the step (half-step velocities: `vc dt` is
+/// the step's relative displacement); `approach`: the rate of overlap the dashpot sees (predicted
+/// end-of-step velocities, see [`super::integrator`]); `dt`: the spring increment's time step
+/// (0 for a pure evaluation that leaves the history as it is).
+#[inline(always)]
+pub fn evaluate(n: Vec3, s: f64, vc: Vec3, approach: f64, dt: f64, c: &LawCoefficients, state: &mut TangentialState) -> LawOutput {
+    let sdot = vc.dot(n);
+    let elastic = c.kn * s;
+    let fn_ = (elastic + c.cn * approach).max(0.0);
+    // Work of the dashpot part of the applied force over the step's overlap change (with the
+    // clamp, spring energy released without pushing counts as dissipated too).
+    let normal_dissipation = (fn_ - elastic) * sdot * dt;
+
+    // Fraction of the step the bodies touched (1 for a contact that already touched).
+    let born = !state.touching && dt > 0.0;
+    let phi = if born && sdot > 0.0 { (s / (sdot * dt)).min(1.0) } else { 1.0 };
+    let onset_impulse = if born { n * (-(phi - 0.5) * dt * (fn_ - elastic)) } else { Vec3::ZERO };
+
+    let mut fs = if state.touching {
+        let mut fs = state.spring;
+        let fsn = fs.dot(n);
+        if fsn != 0.0 {
+            let before = fs.norm2();
+            fs -= n * fsn;
+            let after = fs.norm2();
+            if after > 0.0 {
+                fs *= (before / after).sqrt();
+            }
+        }
+        fs
+    } else {
+        state.touching = true;
+        state.sliding = false;
+        Vec3::ZERO
+    };
+    let vt = vc - n * sdot;
+    fs -= vt * (c.ks * dt * phi);
+
+    let f2 = fs.norm2();
+    let cap = if state.sliding { c.mu_d * fn_ } else { c.mu_s * fn_ };
+    let mut friction_dissipation = 0.0;
+    if dt == 0.0 {
+        // A pure evaluation (after particles or walls changed) keeps the stick/slide state.
+    } else if f2 > cap * cap {
+        let fd = c.mu_d * fn_;
+        let mag = f2.sqrt();
+        friction_dissipation = (f2 - fd * fd) / (2.0 * c.ks);
+        fs *= fd / mag;
+        state.sliding = true;
+    } else {
+        state.sliding = false;
+    }
+    state.spring = fs;
+    LawOutput { force: fs - n * fn_, normal_dissipation: normal_dissipation * phi, friction_dissipation, onset_impulse }
+}
+
+/// Ends a contact whose bodies separated: the spring is forgotten; returns its energy [J].
+#[inline(always)]
+pub fn separate(ks: f64, state: &mut TangentialState) -> f64 {
+    let lost = state.spring.norm2() / (2.0 * ks);
+    *state = TangentialState::default();
+    lost
+}

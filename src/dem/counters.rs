@@ -1,0 +1,51 @@
+//! Per-stage timers and counts (as LAMMPS prints Pair / Neigh / Modify at the end of a run).
+
+use serde::{Deserialize, Serialize};
+use std::time::Duration;
+
+/// Work counts and wall time per stage since a world was built.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Counters {
+    pub steps: u64,
+    /// Sum over steps of the particle count.
+    pub particle_steps: u64,
+    pub neighbour_rebuilds: u64,
+    /// Neighbour-list checks, rebuilds and re-sorting.
+    pub neighbour: Duration,
+    /// Particle-particle contact forces.
+    pub force: Duration,
+    /// Wall motion and particle-wall contact forces.
+    pub walls: Duration,
+    /// Kicks and drift.
+    pub integrate: Duration,
+    /// Stability guards (overlap, energy balance).
+    pub guards: Duration,
+}
+
+impl Counters {
+    pub fn total(&self) -> Duration {
+        self.neighbour + self.force + self.walls + self.integrate + self.guards
+    }
+
+    /// The stages as `(name, seconds)`, in step order.
+    pub fn stages(&self) -> [(&'static str, f64); 5] {
+        [
+            ("integrate", self.integrate.as_secs_f64()),
+            ("neighbour", self.neighbour.as_secs_f64()),
+            ("force", self.force.as_secs_f64()),
+            ("walls", self.walls.as_secs_f64()),
+            ("guards", self.guards.as_secs_f64()),
+        ]
+    }
+
+    /// A LAMMPS-style breakdown table: stage, seconds, share.
+    pub fn breakdown(&self) -> String {
+        let total = self.total().as_secs_f64().max(1e-300);
+        let mut s = format!("{:<10} {:>10} {:>7}\n", "stage", "time [s]", "%");
+        for (name, t) in self.stages() {
+            s += &format!("{:<10} {:>10.4} {:>6.1}%\n", name, t, 100.0 * t / total);
+        }
+        s += &format!("{:<10} {:>10.4}\n", "total", total);
+        s
+    }
+}

@@ -1,0 +1,154 @@
+//! The force stage: every listed pair through its geometry and the contact law, forces and
+//! torques accumulated on the particles. Sphere-sphere and sphere-wall share the law.
+
+use super::contact_geometry::{sphere_sphere, sphere_wall};
+use super::contact_law::{LawCoefficients, evaluate, separate};
+use super::material::{MaterialTable, PairLaw, PairPhysics};
+use super::neighbour::NeighbourList;
+use super::particles::Particles;
+use super::vec3::Vec3;
+use super::walls::Wall;
+
+/// Sums over one force evaluation.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ForceTally {
+    /// Onset impulses `(slot, J)` of contacts born in this step (applied with the second kick).
+    pub impulses: Vec<(u32, Vec3)>,
+    pub normal_dissipation: f64,
+    pub friction_dissipation: f64,
+    /// Work done by moving walls on the particles.
+    pub wall_work: f64,
+    /// Largest overlap / radius of the smaller body.
+    pub max_overlap_ratio: f64,
+}
+
+impl ForceTally {
+    pub fn reset(&mut self) {
+        self.impulses.clear();
+        self.normal_dissipation = 0.0;
+        self.friction_dissipation = 0.0;
+        self.wall_work = 0.0;
+        self.max_overlap_ratio = 0.0;
+    }
+}
+
+#[inline(always)]
+fn coefficients(law: &PairLaw, phys: PairPhysics) -> LawCoefficients {
+    LawCoefficients { kn: phys.kn, cn: phys.cn, ks: law.r_k * phys.kn, mu_s: law.mu_s, mu_d: law.mu_d }
+}
+
+/// Particle-particle forces (overwrites `force` and `torque`). `dt` is the spring increment's
+/// step (0: evaluate without advancing the history).
+pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
+    let n = p.len();
+    p.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
+    p.torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
+    let law = &mat.pp;
+    for i in 0..n {
+        let xi = p.position[i];
+        let vi = p.velocity[i];
+        let vpi = p.velocity_predicted[i];
+        let wi = p.angular_velocity[i];
+        let ri = p.radius[i];
+        let mut fi = Vec3::ZERO;
+        let mut ti = Vec3::ZERO;
+        for k in nl.row_start[i] as usize..nl.row_start[i + 1] as usize {
+            let j = nl.nbr[k] as usize;
+            let rj = p.radius[j];
+            let d = p.position[j] - xi;
+            let state = &mut nl.hist[k];
+            let Some(c) = sphere_sphere(d, d.norm2(), ri + rj) else {
+                if state.touching {
+                    tally.friction_dissipation += separate(law.r_k * nl.phys[k].kn, state);
+                }
+                continue;
+            };
+            let (nrm, s) = (c.normal, c.overlap);
+            // Lever arms to the contact point, the middle of the overlap.
+            let ai = nrm * (ri - 0.5 * s);
+            let aj = nrm * -(rj - 0.5 * s);
+            let vc = vi + wi.cross(ai) - p.velocity[j] - p.angular_velocity[j].cross(aj);
+            let approach = (vpi - p.velocity_predicted[j]).dot(nrm);
+            let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, nl.phys[k]), state);
+            tally.normal_dissipation += out.normal_dissipation;
+            tally.friction_dissipation += out.friction_dissipation;
+            tally.max_overlap_ratio = tally.max_overlap_ratio.max(s / ri.min(rj));
+            if out.onset_impulse != Vec3::ZERO {
+                tally.impulses.push((i as u32, out.onset_impulse));
+                tally.impulses.push((j as u32, -out.onset_impulse));
+            }
+            fi += out.force;
+            ti += ai.cross(out.force);
+            p.force[j] -= out.force;
+            p.torque[j] -= aj.cross(out.force);
+        }
+        p.force[i] += fi;
+        p.torque[i] += ti;
+    }
+}
+
+/// Particle-wall forces, added to `force` and `torque`.
+pub(crate) fn wall_pairs(p: &mut Particles, nl: &mut NeighbourList, walls: &[Option<Wall>], mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
+    let law = &mat.pw;
+    for (w, wall) in walls.iter().enumerate() {
+        let Some(wall) = wall else { continue };
+        let vw = wall.velocity;
+        for k in nl.wall_start[w] as usize..nl.wall_start[w + 1] as usize {
+            let i = nl.wall_particle[k] as usize;
+            let ri = p.radius[i];
+            let state = &mut nl.wall_hist[k];
+            let Some((c, _)) = sphere_wall(wall, p.position[i], ri) else {
+                if state.touching {
+                    tally.friction_dissipation += separate(law.r_k * nl.wall_phys[k].kn, state);
+                }
+                continue;
+            };
+            let (nrm, s) = (c.normal, c.overlap);
+            let a = nrm * (ri - s);
+            let vc = p.velocity[i] + p.angular_velocity[i].cross(a) - vw;
+            let approach = (p.velocity_predicted[i] - vw).dot(nrm);
+            let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, nl.wall_phys[k]), state);
+            tally.normal_dissipation += out.normal_dissipation;
+            tally.friction_dissipation += out.friction_dissipation;
+            tally.wall_work += out.force.dot(vw) * dt;
+            tally.max_overlap_ratio = tally.max_overlap_ratio.max(s / ri);
+            if out.onset_impulse != Vec3::ZERO {
+                tally.impulses.push((i as u32, out.onset_impulse));
+            }
+            p.force[i] += out.force;
+            p.torque[i] += a.cross(out.force);
+        }
+    }
+}
+
+/// Elastic energy stored in the touching contacts: `K_n s^2 / 2 + |F_s|^2 / (2 K_s)` [J].
+pub(crate) fn elastic_energy(p: &Particles, nl: &NeighbourList, walls: &[Option<Wall>], mat: &MaterialTable) -> f64 {
+    let mut e = 0.0;
+    for i in 0..p.len() {
+        for k in nl.row_start[i] as usize..nl.row_start[i + 1] as usize {
+            let j = nl.nbr[k] as usize;
+            let d = p.position[j] - p.position[i];
+            if let Some(c) = sphere_sphere(d, d.norm2(), p.radius[i] + p.radius[j]) {
+                let kn = nl.phys[k].kn;
+                e += 0.5 * kn * c.overlap * c.overlap;
+                if nl.hist[k].touching {
+                    e += nl.hist[k].spring.norm2() / (2.0 * mat.pp.r_k * kn);
+                }
+            }
+        }
+    }
+    for (w, wall) in walls.iter().enumerate() {
+        let Some(wall) = wall else { continue };
+        for k in nl.wall_start[w] as usize..nl.wall_start[w + 1] as usize {
+            let i = nl.wall_particle[k] as usize;
+            if let Some((c, _)) = sphere_wall(wall, p.position[i], p.radius[i]) {
+                let kn = nl.wall_phys[k].kn;
+                e += 0.5 * kn * c.overlap * c.overlap;
+                if nl.wall_hist[k].touching {
+                    e += nl.wall_hist[k].spring.norm2() / (2.0 * mat.pw.r_k * kn);
+                }
+            }
+        }
+    }
+    e
+}

@@ -1,0 +1,557 @@
+//! A DEM world and the ordered stages of one time step:
+//! 1. half kick (forces of the last evaluation + gravity), drift; the work of gravity is booked;
+//! 2. walls advance by `v dt`;
+//! 3. the neighbour list is rebuilt if a particle or wall moved more than half the skin;
+//! 4. particle-particle forces, then particle-wall forces (one contact law);
+//! 5. half kick with the new forces (kinetic energy comes out of it for free);
+//! 6. guards: non-finite state, overlap ratio, and every so often the energy balance.
+//!
+//! The world is a pure value: `Clone`, and `Serialize`/`Deserialize` with its contact history,
+//! so a settled state can be stored and restored bit for bit.
+
+use super::counters::Counters;
+use super::guards::{EnergyBaseline, EnergyLedger, GuardSettings, Unstable, check_energy};
+use super::integrator;
+use super::interactions::{self, ForceTally};
+use super::material::{ContactParams, MaterialTable};
+use super::neighbour::NeighbourList;
+use super::particles::{ParticleSpec, Particles};
+use super::timestep::{self, TimeStep, Timing};
+use super::vec3::Vec3;
+use super::walls::{Wall, WallId};
+use crate::error::InputError;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Everything a world is built from besides its particles and walls.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WorldConfig {
+    /// [m/s^2]
+    pub gravity: Vec3,
+    /// Particle-particle contact parameters.
+    pub pp: ContactParams,
+    /// Particle-wall contact parameters.
+    pub pw: ContactParams,
+    pub time_step: TimeStep,
+    /// Verlet skin as a fraction of the largest particle radius, in `(0, inf)`.
+    pub skin_ratio: f64,
+    pub guards: GuardSettings,
+    /// Accept a fixed `dt` above the critical step (only to show the run-time guards at work).
+    pub allow_unstable_dt: bool,
+}
+
+impl WorldConfig {
+    /// Gravity `-9.81 z`, `dt = t_c/20`, skin 0.2 radius, default guards.
+    pub fn new(pp: ContactParams, pw: ContactParams) -> WorldConfig {
+        WorldConfig {
+            gravity: Vec3::new(0.0, 0.0, -9.81),
+            pp,
+            pw,
+            time_step: TimeStep::default(),
+            skin_ratio: 0.2,
+            guards: GuardSettings::default(),
+            allow_unstable_dt: false,
+        }
+    }
+
+    fn validate(&self) -> Result<(), InputError> {
+        if !self.gravity.is_finite() {
+            return Err(InputError::new("gravity", format!("{:?} must be finite", self.gravity)));
+        }
+        if !(self.skin_ratio > 0.0 && self.skin_ratio.is_finite()) {
+            return Err(InputError::new("skin_ratio", format!("{} is outside the allowed range (0, inf)", self.skin_ratio)));
+        }
+        let g = &self.guards;
+        if !(g.max_overlap_ratio > 0.0) {
+            return Err(InputError::new("guards.max_overlap_ratio", format!("{} is outside the allowed range (0, inf)", g.max_overlap_ratio)));
+        }
+        if g.energy_check_interval == 0 {
+            return Err(InputError::new("guards.energy_check_interval", "0 is outside the allowed range [1, inf)"));
+        }
+        if !(g.energy_tolerance > 0.0) {
+            return Err(InputError::new("guards.energy_tolerance", format!("{} is outside the allowed range (0, inf)", g.energy_tolerance)));
+        }
+        Ok(())
+    }
+}
+
+/// A read-only view of one particle, handed to removal predicates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleView {
+    pub index: usize,
+    pub id: u64,
+    pub position: Vec3,
+    pub velocity: Vec3,
+    pub angular_velocity: Vec3,
+    pub radius: f64,
+    pub mass: f64,
+}
+
+/// A DEM world of spheres and walls.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct World {
+    config: WorldConfig,
+    materials: MaterialTable,
+    timing: Timing,
+    particles: Particles,
+    walls: Vec<Option<Wall>>,
+    nl: NeighbourList,
+    needs_rebuild: bool,
+    time: f64,
+    next_id: u64,
+    ledger: EnergyLedger,
+    baseline: EnergyBaseline,
+    kinetic: (f64, f64),
+    overlap_ratio: f64,
+    peak_overlap_ratio: f64,
+    counters: Counters,
+    /// Scratch of the force stage (kept to avoid an allocation per step).
+    #[serde(skip)]
+    tally: ForceTally,
+}
+
+impl World {
+    /// Validates the configuration and the particles (a clear [`InputError`] naming the field
+    /// and its allowed range), fixes the time step, and builds the neighbour lists.
+    pub fn new(config: WorldConfig, particles: &[ParticleSpec]) -> Result<World, InputError> {
+        config.validate()?;
+        let materials = MaterialTable::new(&config.pp, &config.pw)?;
+        let mut p = Particles::default();
+        for (k, s) in particles.iter().enumerate() {
+            s.validate(k)?;
+            p.push(s, k as u64);
+        }
+        let timing = timestep::timing(config.time_step, &materials, &p, config.allow_unstable_dt)?;
+        let mut world = World {
+            config,
+            materials,
+            timing,
+            particles: p,
+            walls: Vec::new(),
+            nl: NeighbourList::new(0.0),
+            needs_rebuild: false,
+            time: 0.0,
+            next_id: particles.len() as u64,
+            ledger: EnergyLedger::default(),
+            baseline: EnergyBaseline::default(),
+            kinetic: (0.0, 0.0),
+            overlap_ratio: 0.0,
+            peak_overlap_ratio: 0.0,
+            counters: Counters::default(),
+            tally: ForceTally::default(),
+        };
+        world.refresh(None);
+        Ok(world)
+    }
+
+    /// Adds particles (validated first: on error nothing is added). Returns their ids.
+    /// Refused if a new particle would make the time step unstable.
+    pub fn add_particles(&mut self, specs: &[ParticleSpec]) -> Result<Vec<u64>, InputError> {
+        let mut extra = Particles::default();
+        for (k, s) in specs.iter().enumerate() {
+            s.validate(k)?;
+            extra.push(s, 0);
+        }
+        let (_, dt_crit) = timestep::scales(&self.materials, &extra);
+        if self.timing.dt > dt_crit && !self.config.allow_unstable_dt {
+            return Err(InputError::new(
+                "particles",
+                format!("the new particles lower the critical time step to {dt_crit:.6e} s, below dt = {:.6e} s", self.timing.dt),
+            ));
+        }
+        self.timing.dt_critical = self.timing.dt_critical.min(dt_crit);
+        let ids: Vec<u64> = (self.next_id..self.next_id + specs.len() as u64).collect();
+        for (s, &id) in specs.iter().zip(&ids) {
+            self.particles.push(s, id);
+        }
+        self.next_id += specs.len() as u64;
+        self.refresh(None);
+        Ok(ids)
+    }
+
+    /// Removes the particles for which `remove` is true; contact history of the others is kept.
+    /// Returns how many were removed.
+    pub fn remove_particles_where(&mut self, mut remove: impl FnMut(ParticleView) -> bool) -> usize {
+        let keep: Vec<bool> = (0..self.particles.len()).map(|i| !remove(self.view(i))).collect();
+        let removed = keep.iter().filter(|k| !**k).count();
+        if removed > 0 {
+            self.refresh(Some(&keep));
+        }
+        removed
+    }
+
+    /// Removes the particles at the given slots (out-of-range slots are ignored).
+    pub fn remove_particles(&mut self, indices: &[usize]) -> usize {
+        let mut keep = vec![true; self.particles.len()];
+        for &i in indices {
+            if let Some(k) = keep.get_mut(i) {
+                *k = false;
+            }
+        }
+        let removed = keep.iter().filter(|k| !**k).count();
+        if removed > 0 {
+            self.refresh(Some(&keep));
+        }
+        removed
+    }
+
+    /// Adds a wall (validated by its constructor) and returns its handle.
+    pub fn add_wall(&mut self, wall: Wall) -> WallId {
+        self.walls.push(Some(wall));
+        self.refresh(None);
+        WallId(self.walls.len() as u32 - 1)
+    }
+
+    /// Removes a wall; its handle becomes invalid. Returns the wall if it existed.
+    pub fn remove_wall(&mut self, id: WallId) -> Option<Wall> {
+        let w = self.walls.get_mut(id.0 as usize)?.take();
+        if w.is_some() {
+            self.refresh(None);
+        }
+        w
+    }
+
+    pub fn wall(&self, id: WallId) -> Option<&Wall> {
+        self.walls.get(id.0 as usize)?.as_ref()
+    }
+
+    /// Sets a wall's velocity; from the next step its position advances by `v dt` per step.
+    /// Returns false for an unknown handle.
+    pub fn set_wall_velocity(&mut self, id: WallId, velocity: Vec3) -> bool {
+        match self.walls.get_mut(id.0 as usize) {
+            Some(Some(w)) => {
+                w.velocity = velocity;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The live walls with their handles.
+    pub fn walls(&self) -> impl Iterator<Item = (WallId, &Wall)> {
+        self.walls.iter().enumerate().filter_map(|(k, w)| w.as_ref().map(|w| (WallId(k as u32), w)))
+    }
+
+    pub fn set_gravity(&mut self, g: Vec3) {
+        self.config.gravity = g;
+        self.rebaseline();
+    }
+
+    pub fn gravity(&self) -> Vec3 {
+        self.config.gravity
+    }
+
+    /// Sets the velocity of the particle in `slot`.
+    pub fn set_velocity(&mut self, slot: usize, v: Vec3) {
+        self.particles.velocity[slot] = v;
+        self.particles.velocity_predicted[slot] = v;
+        self.kinetic = self.measure_kinetic();
+        self.rebaseline();
+    }
+
+    /// Sets the angular velocity of the particle in `slot`.
+    pub fn set_angular_velocity(&mut self, slot: usize, w: Vec3) {
+        self.particles.angular_velocity[slot] = w;
+        self.kinetic = self.measure_kinetic();
+        self.rebaseline();
+    }
+
+    /// Advances one time step. On `Err` the run is over: its state is not a result.
+    pub fn step(&mut self) -> Result<(), Unstable> {
+        let dt = self.timing.dt;
+        let g = self.config.gravity;
+        let t0 = Instant::now();
+        integrator::half_kick(&mut self.particles, g, 0.5 * dt);
+        let (max_d2, momentum) = integrator::drift(&mut self.particles, g, dt, &self.nl.reference);
+        self.ledger.gravity_work += dt * g.dot(momentum);
+        let t1 = Instant::now();
+        self.counters.integrate += t1 - t0;
+        if !momentum.is_finite() {
+            return Err(self.unstable("non-finite particle velocity".into()));
+        }
+
+        for w in self.walls.iter_mut().flatten() {
+            if w.velocity != Vec3::ZERO {
+                w.centre += w.velocity * dt;
+            }
+        }
+        let t2 = Instant::now();
+        self.counters.walls += t2 - t1;
+
+        let half_skin = 0.5 * self.nl.skin();
+        if self.needs_rebuild || max_d2 > half_skin * half_skin || self.nl.walls_moved(&self.walls) {
+            self.rebuild(None);
+        }
+        let t3 = Instant::now();
+        self.counters.neighbour += t3 - t2;
+
+        let mut tally = std::mem::take(&mut self.tally);
+        tally.reset();
+        interactions::particle_pairs(&mut self.particles, &mut self.nl, &self.materials, dt, &mut tally);
+        let t4 = Instant::now();
+        self.counters.force += t4 - t3;
+        interactions::wall_pairs(&mut self.particles, &mut self.nl, &self.walls, &self.materials, dt, &mut tally);
+        let t5 = Instant::now();
+        self.counters.walls += t5 - t4;
+
+        for &(i, j) in &tally.impulses {
+            let i = i as usize;
+            self.particles.velocity[i] += j * self.particles.inv_mass[i];
+        }
+        self.kinetic = integrator::half_kick(&mut self.particles, g, 0.5 * dt);
+        let t6 = Instant::now();
+        self.counters.integrate += t6 - t5;
+
+        self.time += dt;
+        self.counters.steps += 1;
+        self.counters.particle_steps += self.particles.len() as u64;
+        self.book(&tally);
+        self.tally = tally;
+        let result = self.guard();
+        self.counters.guards += t6.elapsed();
+        result
+    }
+
+    /// Advances `n` steps, stopping at the first failure.
+    pub fn step_n(&mut self, n: u64) -> Result<(), Unstable> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Steps until `stop(self)` is true (checked after every step) or `max_steps` were taken.
+    /// Returns the number of steps taken.
+    pub fn run_until(&mut self, max_steps: u64, mut stop: impl FnMut(&World) -> bool) -> Result<u64, Unstable> {
+        for k in 0..max_steps {
+            self.step()?;
+            if stop(self) {
+                return Ok(k + 1);
+            }
+        }
+        Ok(max_steps)
+    }
+
+    // ---- queries ----
+
+    pub fn len(&self) -> usize {
+        self.particles.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.particles.is_empty()
+    }
+
+    /// All particle arrays (slots change order at neighbour rebuilds; `ids` are stable).
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    pub fn positions(&self) -> &[Vec3] {
+        &self.particles.position
+    }
+
+    pub fn velocities(&self) -> &[Vec3] {
+        &self.particles.velocity
+    }
+
+    pub fn angular_velocities(&self) -> &[Vec3] {
+        &self.particles.angular_velocity
+    }
+
+    pub fn radii(&self) -> &[f64] {
+        &self.particles.radius
+    }
+
+    pub fn ids(&self) -> &[u64] {
+        &self.particles.id
+    }
+
+    /// The current slot of the particle with `id`.
+    pub fn slot_of(&self, id: u64) -> Option<usize> {
+        self.particles.id.iter().position(|&i| i == id)
+    }
+
+    pub fn view(&self, slot: usize) -> ParticleView {
+        let p = &self.particles;
+        ParticleView {
+            index: slot,
+            id: p.id[slot],
+            position: p.position[slot],
+            velocity: p.velocity[slot],
+            angular_velocity: p.angular_velocity[slot],
+            radius: p.radius[slot],
+            mass: p.mass[slot],
+        }
+    }
+
+    /// Translational kinetic energy [J] after the last step.
+    pub fn kinetic_energy_translational(&self) -> f64 {
+        self.kinetic.0
+    }
+
+    /// Rotational kinetic energy [J] after the last step.
+    pub fn kinetic_energy_rotational(&self) -> f64 {
+        self.kinetic.1
+    }
+
+    /// Elastic energy stored in the contacts (normal and tangential springs) [J].
+    pub fn elastic_energy(&self) -> f64 {
+        interactions::elastic_energy(&self.particles, &self.nl, &self.walls, &self.materials)
+    }
+
+    /// Gravitational potential energy `-sum m g.x` [J] (zero at the origin).
+    pub fn gravitational_energy(&self) -> f64 {
+        let g = self.config.gravity;
+        -(0..self.len()).map(|i| self.particles.mass[i] * g.dot(self.particles.position[i])).sum::<f64>()
+    }
+
+    /// Total linear momentum [kg m/s].
+    pub fn momentum(&self) -> Vec3 {
+        let p = &self.particles;
+        (0..p.len()).fold(Vec3::ZERO, |s, i| s + p.velocity[i] * p.mass[i])
+    }
+
+    /// Work of gravity and walls, and dissipation, since the world was built.
+    pub fn energy_ledger(&self) -> EnergyLedger {
+        self.ledger
+    }
+
+    /// Largest overlap / radius (of the smaller body) at the last step.
+    pub fn overlap_ratio(&self) -> f64 {
+        self.overlap_ratio
+    }
+
+    /// Largest overlap / radius over all steps so far.
+    pub fn peak_overlap_ratio(&self) -> f64 {
+        self.peak_overlap_ratio
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.counters.steps
+    }
+
+    pub fn particle_steps(&self) -> u64 {
+        self.counters.particle_steps
+    }
+
+    pub fn neighbour_rebuilds(&self) -> u64 {
+        self.counters.neighbour_rebuilds
+    }
+
+    /// Per-stage wall times and counts.
+    pub fn counters(&self) -> &Counters {
+        &self.counters
+    }
+
+    /// The time step in use [s].
+    pub fn dt(&self) -> f64 {
+        self.timing.dt
+    }
+
+    /// The critical (stability) time step [s].
+    pub fn dt_critical(&self) -> f64 {
+        self.timing.dt_critical
+    }
+
+    /// The shortest collision time of the contact types [s].
+    pub fn collision_time(&self) -> f64 {
+        self.timing.t_c
+    }
+
+    pub fn timing(&self) -> Timing {
+        self.timing
+    }
+
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    pub fn materials(&self) -> &MaterialTable {
+        &self.materials
+    }
+
+    pub fn neighbour_list(&self) -> &NeighbourList {
+        &self.nl
+    }
+
+    /// Heap bytes held by particles, neighbour lists and walls.
+    pub fn heap_bytes(&self) -> usize {
+        self.particles.heap_bytes() + self.nl.heap_bytes() + self.walls.capacity() * std::mem::size_of::<Option<Wall>>()
+    }
+
+    // ---- internals ----
+
+    fn rebuild(&mut self, keep: Option<&[bool]>) {
+        let r_max = self.particles.radius.iter().fold(0.0f64, |a, &r| a.max(r));
+        if r_max > 0.0 {
+            self.nl.skin = self.config.skin_ratio * r_max;
+        }
+        self.nl.rebuild(&mut self.particles, &self.walls, &self.materials, keep);
+        self.counters.neighbour_rebuilds += 1;
+        self.needs_rebuild = false;
+    }
+
+    /// After a change of particles or walls: rebuild, evaluate forces without advancing the
+    /// history, and restart the energy balance.
+    fn refresh(&mut self, keep: Option<&[bool]>) {
+        self.rebuild(keep);
+        let mut tally = ForceTally::default();
+        interactions::particle_pairs(&mut self.particles, &mut self.nl, &self.materials, 0.0, &mut tally);
+        interactions::wall_pairs(&mut self.particles, &mut self.nl, &self.walls, &self.materials, 0.0, &mut tally);
+        self.overlap_ratio = tally.max_overlap_ratio;
+        self.kinetic = self.measure_kinetic();
+        self.rebaseline();
+    }
+
+    fn measure_kinetic(&self) -> (f64, f64) {
+        let p = &self.particles;
+        let t = (0..p.len()).map(|i| p.mass[i] * p.velocity[i].norm2()).sum::<f64>();
+        let r = (0..p.len()).map(|i| p.inertia[i] * p.angular_velocity[i].norm2()).sum::<f64>();
+        (0.5 * t, 0.5 * r)
+    }
+
+    fn mechanical_energy(&self) -> f64 {
+        self.kinetic.0 + self.kinetic.1 + self.elastic_energy()
+    }
+
+    fn rebaseline(&mut self) {
+        self.baseline = EnergyBaseline::new(self.mechanical_energy(), self.ledger);
+    }
+
+    fn book(&mut self, t: &ForceTally) {
+        self.ledger.normal_dissipation += t.normal_dissipation;
+        self.ledger.friction_dissipation += t.friction_dissipation;
+        self.ledger.wall_work += t.wall_work;
+        self.overlap_ratio = t.max_overlap_ratio;
+        self.peak_overlap_ratio = self.peak_overlap_ratio.max(t.max_overlap_ratio);
+    }
+
+    fn unstable(&self, message: String) -> Unstable {
+        Unstable { message, step: self.counters.steps, time: self.time }
+    }
+
+    fn guard(&mut self) -> Result<(), Unstable> {
+        let g = self.config.guards;
+        let (kt, kr) = self.kinetic;
+        if !(kt.is_finite() && kr.is_finite()) {
+            return Err(self.unstable(format!("non-finite kinetic energy ({kt}, {kr})")));
+        }
+        if self.overlap_ratio > g.max_overlap_ratio {
+            return Err(self.unstable(format!(
+                "overlap {:.3} of a radius exceeds the limit {} (dt = {:.3e} s, critical {:.3e} s)",
+                self.overlap_ratio, g.max_overlap_ratio, self.timing.dt, self.timing.dt_critical
+            )));
+        }
+        if self.counters.steps % g.energy_check_interval == 0 {
+            let e = self.mechanical_energy();
+            check_energy(e, &self.ledger, &mut self.baseline, g.energy_tolerance).map_err(|m| self.unstable(m))?;
+        }
+        Ok(())
+    }
+}
