@@ -8,7 +8,7 @@
 //!   `|F_s,e| <= mu_s F_n`, else it slides with `|F_s| = mu_d F_n` (the spring reset to that
 //!   force); a sliding contact sticks again once `|F_s,e| <= mu_d F_n`.
 //!
-//! It also books the energy the contact dissipates (dashpot work, spring energy lost at slip).
+//! It also books the energy the contact dissipates (dashpot work, Coulomb work while sliding).
 //!
 //! Contact onset within a step: the dashpot force jumps from 0 to `C_n ds/dt` when bodies meet,
 //! somewhere inside the step. Velocity Verlet gives that step `dt/2 F(t+dt)` of impulse whatever
@@ -38,7 +38,7 @@ pub struct LawOutput {
     pub force: Vec3,
     /// Energy dissipated by the normal dashpot during the step [J].
     pub normal_dissipation: f64,
-    /// Spring energy removed by sliding during the step [J].
+    /// Energy dissipated by sliding during the step [J].
     pub friction_dissipation: f64,
     /// Impulse on the first body, along the normal, that completes the step in which the contact
     /// began (see [`evaluate`]); 0 for a contact that already touched.
@@ -83,7 +83,9 @@ pub fn evaluate(n: Vec3, s: f64, vc: Vec3, approach: f64, dt: f64, c: &LawCoeffi
         Vec3::ZERO
     };
     let vt = vc - n * sdot;
-    fs -= vt * (c.ks * dt * phi);
+    let stored = fs;
+    let ds = vt * (dt * phi);
+    fs -= ds * c.ks;
 
     let f2 = fs.norm2();
     let cap = if state.sliding { c.mu_d * fn_ } else { c.mu_s * fn_ };
@@ -92,10 +94,11 @@ pub fn evaluate(n: Vec3, s: f64, vc: Vec3, approach: f64, dt: f64, c: &LawCoeffi
         // A pure evaluation (after particles or walls changed) keeps the stick/slide state.
     } else if f2 > cap * cap {
         let fd = c.mu_d * fn_;
-        let mag = f2.sqrt();
-        friction_dissipation = (f2 - fd * fd) / (2.0 * c.ks);
-        fs *= fd / mag;
+        fs *= fd / f2.sqrt();
         state.sliding = true;
+        // Work done on the spring over the step (trapezoid in its force) minus what it stores
+        // more: zero while sticking (exactly), the Coulomb work `mu_d F_n |ds|` while sliding.
+        friction_dissipation = (stored.norm2() - fs.norm2()) / (2.0 * c.ks) - 0.5 * (stored + fs).dot(ds);
     } else {
         state.sliding = false;
     }
