@@ -11,6 +11,7 @@
 //!
 //! Start at [`World::new`] with a [`WorldConfig`] and a slice of [`ParticleSpec`].
 
+pub mod bench;
 pub mod contact_geometry;
 pub mod contact_history;
 pub mod contact_law;

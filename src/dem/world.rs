@@ -480,6 +480,11 @@ impl World {
         &self.nl
     }
 
+    /// Touching contacts at the last evaluation: `(particle-particle, particle-wall)`.
+    pub fn contact_count(&self) -> (usize, usize) {
+        (self.nl.hist.iter().filter(|h| h.touching).count(), self.nl.wall_hist.iter().filter(|h| h.touching).count())
+    }
+
     /// Heap bytes held by particles, neighbour lists and walls.
     pub fn heap_bytes(&self) -> usize {
         self.particles.heap_bytes() + self.nl.heap_bytes() + self.walls.capacity() * std::mem::size_of::<Option<Wall>>()
