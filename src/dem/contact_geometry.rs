@@ -46,12 +46,16 @@ pub fn sphere_wall(wall: &Wall, x: Vec3, r: f64) -> Option<(Contact, WallFeature
     let mut q = [0.0; 3];
     let mut diff = [0.0; 3];
     let mut clamped = 0;
+    // Axes on which the closest point lies on the box's boundary: 1 face, 2 edge, 3 corner
+    // (a rectangle's normal axis always counts: its half thickness is 0).
+    let mut on_boundary = 0;
     let mut dist2 = 0.0;
     for k in 0..3 {
         q[k] = wall.axes[k].dot(d);
         let h = wall.half[k];
         let p = q[k].clamp(-h, h);
         diff[k] = p - q[k];
+        on_boundary += usize::from(p.abs() == h);
         if diff[k] != 0.0 {
             clamped += 1;
             dist2 += diff[k] * diff[k];
@@ -76,7 +80,7 @@ pub fn sphere_wall(wall: &Wall, x: Vec3, r: f64) -> Option<(Contact, WallFeature
     }
     let dist = dist2.sqrt();
     let normal = (wall.axes[0] * diff[0] + wall.axes[1] * diff[1] + wall.axes[2] * diff[2]) / dist;
-    let feature = match clamped {
+    let feature = match on_boundary.max(clamped) {
         1 => WallFeature::Face,
         2 => WallFeature::Edge,
         _ => WallFeature::Corner,

@@ -55,3 +55,22 @@ impl SavedPair {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn remap_keeps_order_flips_spring_on_swap_and_drops_removed() {
+        let st = TangentialState { spring: Vec3::new(1.0, -2.0, 3.0), sliding: true, touching: true };
+        let saved = SavedPair { i: 0, j: 2, state: st };
+        // Order kept.
+        assert_eq!(saved.remap(&[5, 9, 7]), Some((5, 7, st)));
+        // Order swapped: the spring acts on the new first body, which is the old second one.
+        let (a, b, s) = saved.remap(&[7, 9, 5]).unwrap();
+        assert_eq!((a, b), (5, 7));
+        assert_eq!(s.spring, -st.spring);
+        assert!(s.sliding && s.touching);
+        assert_eq!(saved.remap(&[REMOVED, 0, 1]), None);
+    }
+}

@@ -56,14 +56,18 @@ pub fn evaluate(n: Vec3, s: f64, vc: Vec3, approach: f64, dt: f64, c: &LawCoeffi
     let sdot = vc.dot(n);
     let elastic = c.kn * s;
     let fn_ = (elastic + c.cn * approach).max(0.0);
-    // Work of the dashpot part of the applied force over the step's overlap change (with the
-    // clamp, spring energy released without pushing counts as dissipated too).
-    let normal_dissipation = (fn_ - elastic) * sdot * dt;
-
     // Fraction of the step the bodies touched (1 for a contact that already touched).
     let born = !state.touching && dt > 0.0;
     let phi = if born && sdot > 0.0 { (s / (sdot * dt)).min(1.0) } else { 1.0 };
     let onset_impulse = if born { n * (-(phi - 0.5) * dt * (fn_ - elastic)) } else { Vec3::ZERO };
+
+    // Work of the dashpot over the step, by the midpoint rule: the normal force evaluated at the
+    // step's middle (overlap `s - sdot dt/2`, rate `sdot`, the half-step rate) times the overlap
+    // change (over the part `phi` of the step the bodies touched). With the clamp, spring energy released without pushing counts as dissipated too.
+    let s_mid = s - 0.5 * sdot * dt * phi;
+    let elastic_mid = c.kn * s_mid;
+    let fn_mid = (elastic_mid + c.cn * sdot).max(0.0);
+    let normal_dissipation = (fn_mid - elastic_mid) * sdot * dt * phi;
 
     let mut fs = if state.touching {
         let mut fs = state.spring;
@@ -103,7 +107,7 @@ pub fn evaluate(n: Vec3, s: f64, vc: Vec3, approach: f64, dt: f64, c: &LawCoeffi
         state.sliding = false;
     }
     state.spring = fs;
-    LawOutput { force: fs - n * fn_, normal_dissipation: normal_dissipation * phi, friction_dissipation, onset_impulse }
+    LawOutput { force: fs - n * fn_, normal_dissipation, friction_dissipation, onset_impulse }
 }
 
 /// Ends a contact whose bodies separated: the spring is forgotten; returns its energy [J].

@@ -61,6 +61,18 @@ impl NeighbourList {
         })
     }
 
+    /// The listed particle pairs with their tangential state.
+    pub fn pair_states(&self) -> impl Iterator<Item = (usize, usize, &TangentialState)> + '_ {
+        self.pairs().zip(&self.hist).map(|((i, j), h)| (i, j, h))
+    }
+
+    /// The listed particle-wall pairs `(wall slot, particle slot)`.
+    pub fn wall_pairs(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        (0..self.wall_start.len().saturating_sub(1)).flat_map(move |w| {
+            (self.wall_start[w]..self.wall_start[w + 1]).map(move |k| (w, self.wall_particle[k as usize] as usize))
+        })
+    }
+
     /// Has any moving wall moved more than half the skin since the last build?
     pub(crate) fn walls_moved(&self, walls: &[Option<Wall>]) -> bool {
         let limit = 0.25 * self.skin * self.skin;
