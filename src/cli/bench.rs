@@ -12,6 +12,12 @@ pub struct Args {
     /// A reduced run for CI smoke tests (800 and 2 000 spheres, few steps).
     #[arg(long)]
     pub quick: bool,
+    /// Pile sizes to run instead of the defaults (800 and 20 000), e.g. `--sizes 800,5000`.
+    #[arg(long, value_delimiter = ',')]
+    pub sizes: Vec<usize>,
+    /// Measured steps per pile (with `--sizes`; settling takes 3000 steps first).
+    #[arg(long, default_value_t = 3000)]
+    pub steps: u64,
 }
 
 /// Peak resident memory of this process [bytes] (Linux only; None elsewhere).
@@ -22,8 +28,20 @@ fn peak_memory() -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// CPU time of this thread [s] (Linux `/proc/thread-self/schedstat`, nanoseconds on the CPU).
+fn thread_cpu_s() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let specs = if args.quick {
+    if args.sizes.iter().any(|&n| n == 0) {
+        return Err(crate::error::InputError::new("--sizes", "0 is outside the allowed range [1, inf)").into());
+    }
+    let specs = if !args.sizes.is_empty() {
+        args.sizes.iter().map(|&n| BenchSpec { particles: n, settle_steps: 3000, measure_steps: args.steps }).collect()
+    } else if args.quick {
         vec![BenchSpec { particles: 800, settle_steps: 500, measure_steps: 500 }, BenchSpec { particles: 2000, settle_steps: 200, measure_steps: 200 }]
     } else {
         vec![
@@ -33,15 +51,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let mut rows = Vec::new();
     for spec in specs {
-        let report: BenchReport = run_bench(spec).map_err(|e| anyhow::anyhow!("benchmark pile of {}: {e}", spec.particles))?;
+        let report: BenchReport = run_bench(spec, &thread_cpu_s).map_err(|e| anyhow::anyhow!("benchmark pile of {}: {e}", spec.particles))?;
         let peak = peak_memory();
         if !args.json {
             println!(
-                "{:>6} spheres: {:>6.2} M particle-steps/s ({} steps in {:.2} s, settle {:.1} s), {} rebuilds, {:.1} pairs and {:.2} contacts per sphere, {:.0} B/sphere, peak RSS {}",
+                "{:>6} spheres: {:>6.2} M particle-steps per CPU s ({:.2} M/s wall; {} steps in {:.2} s wall, {:.2} s CPU; settle {:.1} s), {} rebuilds, {:.1} pairs and {:.2} contacts per sphere, {:.0} B/sphere, peak RSS {}",
                 report.particles,
+                report.particle_steps_per_cpu_s.unwrap_or(f64::NAN) / 1e6,
                 report.particle_steps_per_s / 1e6,
                 report.steps,
                 report.wall_s,
+                report.cpu_s.unwrap_or(f64::NAN),
                 report.settle_wall_s,
                 report.neighbour_rebuilds,
                 report.pairs_per_particle,

@@ -4,7 +4,7 @@
 //! 35.5/29.6 deg, pw e = 0.79, 27.2/16.5 deg, r_K = 2/7, dt = t_c/20) are stacked face-centred
 //! cubic (square layers, each shifted by half a spacing: the densest packing, 12 contacts in the
 //! bulk, so the force loop does at least as much work as in a random pile) in a box of five
-//! walls, a 0.1 % gap between neighbours. They settle under gravity, then the measured steps run.
+//! walls, a 0.01 % gap between neighbours. They settle under gravity, then the measured steps run.
 
 use super::{ContactParams, ParticleSpec, Stiffness, Vec3, Wall, World, WorldConfig};
 use serde::Serialize;
@@ -24,7 +24,11 @@ pub struct BenchReport {
     pub particles: usize,
     pub steps: u64,
     pub wall_s: f64,
+    /// CPU time of the measured steps, if the caller's clock gives one [s].
+    pub cpu_s: Option<f64>,
     pub particle_steps_per_s: f64,
+    /// Particle-steps per CPU second (what the machine's load does not change).
+    pub particle_steps_per_cpu_s: Option<f64>,
     pub neighbour_rebuilds: u64,
     /// `(stage, seconds)` over the measured steps.
     pub stages: Vec<(String, f64)>,
@@ -49,7 +53,7 @@ pub fn pile(n: usize) -> World {
     let pp = ContactParams::new(0.809, 35.5, 29.6, Stiffness::YoungsModulus(E));
     let pw = ContactParams::new(0.79, 27.2, 16.5, Stiffness::YoungsModulus(E));
     let config = WorldConfig::new(pp, pw);
-    let s = 2.0 * RADIUS * 1.001;
+    let s = 2.0 * RADIUS * (1.0 + 1e-4);
     // Side of a square layer: about twice as many layers as spheres per side.
     let k = ((n as f64 / 2.0).cbrt() * 1.26).ceil().max(1.0) as usize;
     let mut specs = Vec::with_capacity(n);
@@ -84,17 +88,20 @@ pub fn pile(n: usize) -> World {
     w
 }
 
-/// Builds, settles and measures.
-pub fn run(spec: BenchSpec) -> Result<BenchReport, super::Unstable> {
+/// Builds, settles and measures; `cpu_clock` reads the thread's CPU time [s] if the platform
+/// has one (the engine itself reads no clocks but `Instant`).
+pub fn run(spec: BenchSpec, cpu_clock: &dyn Fn() -> Option<f64>) -> Result<BenchReport, super::Unstable> {
     let mut w = pile(spec.particles);
     let t = Instant::now();
     w.step_n(spec.settle_steps)?;
     let settle_wall_s = t.elapsed().as_secs_f64();
     let before = *w.counters();
     let ke = w.kinetic_energy_translational() / w.len() as f64;
+    let cpu0 = cpu_clock();
     let t = Instant::now();
     w.step_n(spec.measure_steps)?;
     let wall_s = t.elapsed().as_secs_f64();
+    let cpu_s = cpu_clock().zip(cpu0).map(|(b, a)| b - a);
     let after = *w.counters();
     let n = w.len();
     let stages = after.stages().iter().zip(before.stages()).map(|(a, b)| (a.0.to_string(), a.1 - b.1)).collect();
@@ -102,7 +109,9 @@ pub fn run(spec: BenchSpec) -> Result<BenchReport, super::Unstable> {
         particles: n,
         steps: spec.measure_steps,
         wall_s,
+        cpu_s,
         particle_steps_per_s: (after.particle_steps - before.particle_steps) as f64 / wall_s,
+        particle_steps_per_cpu_s: cpu_s.map(|c| (after.particle_steps - before.particle_steps) as f64 / c),
         neighbour_rebuilds: after.neighbour_rebuilds - before.neighbour_rebuilds,
         stages,
         heap_bytes: w.heap_bytes(),

@@ -35,7 +35,7 @@ pub fn sphere_sphere(d: Vec3, d2: f64, cut: f64) -> Option<Contact> {
     }
     let dist = d2.sqrt();
     // Coincident centres have no direction; pick one (the overlap guard reports the state anyway).
-    let normal = if dist > 0.0 { d / dist } else { Vec3::new(0.0, 0.0, 1.0) };
+    let normal = if dist > 0.0 { d * (1.0 / dist) } else { Vec3::new(0.0, 0.0, 1.0) };
     Some(Contact { normal, overlap: cut - dist })
 }
 
@@ -79,7 +79,7 @@ pub fn sphere_wall(wall: &Wall, x: Vec3, r: f64) -> Option<(Contact, WallFeature
         return None;
     }
     let dist = dist2.sqrt();
-    let normal = (wall.axes[0] * diff[0] + wall.axes[1] * diff[1] + wall.axes[2] * diff[2]) / dist;
+    let normal = (wall.axes[0] * diff[0] + wall.axes[1] * diff[1] + wall.axes[2] * diff[2]) * (1.0 / dist);
     let feature = match on_boundary.max(clamped) {
         1 => WallFeature::Face,
         2 => WallFeature::Edge,

@@ -9,10 +9,19 @@
 use super::particles::Particles;
 use super::vec3::Vec3;
 
-/// `v += (F/m + g) dt/2`, `w += T/I dt/2`. Returns the translational and rotational kinetic energy
-/// after the kick (the caller uses the values after the second kick of a step).
+/// `v += (F/m + g) dt/2`, `w += T/I dt/2` (the first kick of a step).
 #[inline]
-pub fn half_kick(p: &mut Particles, gravity: Vec3, half_dt: f64) -> (f64, f64) {
+pub fn half_kick(p: &mut Particles, gravity: Vec3, half_dt: f64) {
+    for i in 0..p.len() {
+        p.velocity[i] += (p.force[i] * p.inv_mass[i] + gravity) * half_dt;
+        p.angular_velocity[i] += p.torque[i] * (p.inv_inertia[i] * half_dt);
+    }
+}
+
+/// The closing kick of a step: as [`half_kick`], and returns the translational and rotational
+/// kinetic energy after it.
+#[inline]
+pub fn closing_half_kick(p: &mut Particles, gravity: Vec3, half_dt: f64) -> (f64, f64) {
     let mut ke_t = 0.0;
     let mut ke_r = 0.0;
     for i in 0..p.len() {

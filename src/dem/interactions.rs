@@ -40,26 +40,62 @@ fn coefficients(law: &PairLaw, phys: PairPhysics) -> LawCoefficients {
 /// Particle-particle forces (overwrites `force` and `torque`). `dt` is the spring increment's
 /// step (0: evaluate without advancing the history).
 pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
-    let n = p.len();
     p.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
     p.torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
-    let law = &mat.pp;
+    // Distinct slices (not fields behind one `&mut`) tell the compiler nothing aliases.
+    let state = PairState {
+        position: &p.position,
+        velocity: &p.velocity,
+        velocity_predicted: &p.velocity_predicted,
+        angular_velocity: &p.angular_velocity,
+        radius: &p.radius,
+        inv_radius: &p.inv_radius,
+    };
+    pair_kernel(&state, &mut p.force, &mut p.torque, &nl.row_start, &nl.nbr, &nl.phys, &mut nl.hist, &mat.pp, dt, tally);
+}
+
+/// The read-only particle arrays of the force loop.
+struct PairState<'a> {
+    position: &'a [Vec3],
+    velocity: &'a [Vec3],
+    velocity_predicted: &'a [Vec3],
+    angular_velocity: &'a [Vec3],
+    radius: &'a [f64],
+    inv_radius: &'a [f64],
+}
+
+#[allow(clippy::too_many_arguments)]
+fn pair_kernel(
+    p: &PairState,
+    force: &mut [Vec3],
+    torque: &mut [Vec3],
+    row_start: &[u32],
+    nbr: &[u32],
+    phys: &[PairPhysics],
+    hist: &mut [super::contact_history::TangentialState],
+    law: &PairLaw,
+    dt: f64,
+    tally: &mut ForceTally,
+) {
+    let n = p.position.len();
+    let (mut normal_dissipation, mut friction_dissipation, mut max_ratio) = (0.0, 0.0, 0.0f64);
     for i in 0..n {
         let xi = p.position[i];
+        let inv_ri = p.inv_radius[i];
         let vi = p.velocity[i];
         let vpi = p.velocity_predicted[i];
         let wi = p.angular_velocity[i];
         let ri = p.radius[i];
         let mut fi = Vec3::ZERO;
         let mut ti = Vec3::ZERO;
-        for k in nl.row_start[i] as usize..nl.row_start[i + 1] as usize {
-            let j = nl.nbr[k] as usize;
+        for k in row_start[i] as usize..row_start[i + 1] as usize {
+            let j = nbr[k] as usize;
             let rj = p.radius[j];
             let d = p.position[j] - xi;
-            let state = &mut nl.hist[k];
+            let state = &mut hist[k];
             let Some(c) = sphere_sphere(d, d.norm2(), ri + rj) else {
                 if state.touching {
-                    tally.friction_dissipation += separate(law.r_k * nl.phys[k].kn, state);
+                    friction_dissipation += separate(law.r_k * phys[k].kn, state);
                 }
                 continue;
             };
@@ -69,22 +105,25 @@ pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &Ma
             let aj = nrm * -(rj - 0.5 * s);
             let vc = vi + wi.cross(ai) - p.velocity[j] - p.angular_velocity[j].cross(aj);
             let approach = (vpi - p.velocity_predicted[j]).dot(nrm);
-            let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, nl.phys[k]), state);
-            tally.normal_dissipation += out.normal_dissipation;
-            tally.friction_dissipation += out.friction_dissipation;
-            tally.max_overlap_ratio = tally.max_overlap_ratio.max(s / ri.min(rj));
+            let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, phys[k]), state);
+            normal_dissipation += out.normal_dissipation;
+            friction_dissipation += out.friction_dissipation;
+            max_ratio = max_ratio.max(s * inv_ri.max(p.inv_radius[j]));
             if out.onset_impulse != Vec3::ZERO {
                 tally.impulses.push((i as u32, out.onset_impulse));
                 tally.impulses.push((j as u32, -out.onset_impulse));
             }
             fi += out.force;
             ti += ai.cross(out.force);
-            p.force[j] -= out.force;
-            p.torque[j] -= aj.cross(out.force);
+            force[j] -= out.force;
+            torque[j] -= aj.cross(out.force);
         }
-        p.force[i] += fi;
-        p.torque[i] += ti;
+        force[i] += fi;
+        torque[i] += ti;
     }
+    tally.normal_dissipation += normal_dissipation;
+    tally.friction_dissipation += friction_dissipation;
+    tally.max_overlap_ratio = tally.max_overlap_ratio.max(max_ratio);
 }
 
 /// Particle-wall forces, added to `force` and `torque`.
@@ -111,7 +150,7 @@ pub(crate) fn wall_pairs(p: &mut Particles, nl: &mut NeighbourList, walls: &[Opt
             tally.normal_dissipation += out.normal_dissipation;
             tally.friction_dissipation += out.friction_dissipation;
             tally.wall_work += out.force.dot(vw) * dt;
-            tally.max_overlap_ratio = tally.max_overlap_ratio.max(s / ri);
+            tally.max_overlap_ratio = tally.max_overlap_ratio.max(s * p.inv_radius[i]);
             if out.onset_impulse != Vec3::ZERO {
                 tally.impulses.push((i as u32, out.onset_impulse));
             }

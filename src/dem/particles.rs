@@ -67,6 +67,7 @@ pub struct Particles {
     pub force: Vec<Vec3>,
     pub torque: Vec<Vec3>,
     pub radius: Vec<f64>,
+    pub inv_radius: Vec<f64>,
     pub mass: Vec<f64>,
     pub inv_mass: Vec<f64>,
     pub inertia: Vec<f64>,
@@ -93,6 +94,7 @@ impl Particles {
         self.force.push(Vec3::ZERO);
         self.torque.push(Vec3::ZERO);
         self.radius.push(s.radius);
+        self.inv_radius.push(1.0 / s.radius);
         self.mass.push(m);
         self.inv_mass.push(1.0 / m);
         self.inertia.push(inertia);
@@ -113,6 +115,7 @@ impl Particles {
         take(&mut self.force, order);
         take(&mut self.torque, order);
         take(&mut self.radius, order);
+        take(&mut self.inv_radius, order);
         take(&mut self.mass, order);
         take(&mut self.inv_mass, order);
         take(&mut self.inertia, order);
@@ -130,6 +133,7 @@ impl Particles {
             + self.force.capacity()
             + self.torque.capacity())
             + 8 * (self.radius.capacity()
+                + self.inv_radius.capacity()
                 + self.mass.capacity()
                 + self.inv_mass.capacity()
                 + self.inertia.capacity()

@@ -298,7 +298,7 @@ impl World {
             let i = i as usize;
             self.particles.velocity[i] += j * self.particles.inv_mass[i];
         }
-        self.kinetic = integrator::half_kick(&mut self.particles, g, 0.5 * dt);
+        self.kinetic = integrator::closing_half_kick(&mut self.particles, g, 0.5 * dt);
         let t6 = Instant::now();
         self.counters.integrate += t6 - t5;
 
