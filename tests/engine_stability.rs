@@ -61,7 +61,8 @@ fn bad_inputs_name_the_field() {
     bad.density = 0.0;
     assert_eq!(field_of(good(), &[p, bad]), "particles[1].density");
 
-    let cases: Vec<(&str, Box<dyn Fn(&mut WorldConfig)>)> = vec![
+    type Spoil = Box<dyn Fn(&mut WorldConfig)>;
+    let cases: Vec<(&str, Spoil)> = vec![
         ("pp.restitution", Box::new(|c| c.pp.restitution = 0.0)),
         ("pp.restitution", Box::new(|c| c.pp.restitution = 1.2)),
         ("pw.restitution", Box::new(|c| c.pw.restitution = -0.1)),
@@ -114,5 +115,5 @@ fn adding_a_smaller_particle_that_breaks_dt_is_refused() {
     let e = w.add_particles(&[tiny]).unwrap_err();
     assert_eq!(e.field, "particles");
     assert_eq!(w.len(), 1, "nothing added on error");
-    let _ = ContactParams::new(0.5, 10.0, 5.0, Stiffness::Direct(1e5)).validate("pp").unwrap();
+    ContactParams::new(0.5, 10.0, 5.0, Stiffness::Direct(1e5)).validate("pp").unwrap();
 }

@@ -36,7 +36,7 @@ fn thread_cpu_s() -> Option<f64> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if args.sizes.iter().any(|&n| n == 0) {
+    if args.sizes.contains(&0) {
         return Err(crate::error::InputError::new("--sizes", "0 is outside the allowed range [1, inf)").into());
     }
     let specs = if !args.sizes.is_empty() {

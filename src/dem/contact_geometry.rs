@@ -64,6 +64,7 @@ pub fn sphere_wall(wall: &Wall, x: Vec3, r: f64) -> Option<(Contact, WallFeature
     if clamped == 0 {
         // Centre inside the box: leave through the nearest face.
         let (mut best, mut depth) = (0, f64::INFINITY);
+        #[allow(clippy::needless_range_loop)]
         for k in 0..3 {
             let dk = wall.half[k] - q[k].abs();
             if dk < depth {

@@ -39,6 +39,7 @@ pub fn closing_half_kick(p: &mut Particles, gravity: Vec3, half_dt: f64) -> (f64
 /// evaluation). Returns the largest squared displacement from `reference` (the positions at the
 /// last neighbour-list build) and the total momentum `sum m v` used (for the work of gravity).
 #[inline]
+#[allow(clippy::needless_range_loop)] // one index over several arrays (SoA)
 pub fn drift(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> (f64, Vec3) {
     let mut max_d2 = 0.0f64;
     let mut momentum = Vec3::ZERO;

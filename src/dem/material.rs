@@ -59,7 +59,7 @@ impl ContactParams {
             return Err(InputError::new(field("restitution"), format!("{e} is outside the allowed range (0, 1]")));
         }
         for (name, v) in [("static_friction_deg", self.static_friction_deg), ("dynamic_friction_deg", self.dynamic_friction_deg)] {
-            if !(v >= 0.0 && v < 90.0) {
+            if !(0.0..90.0).contains(&v) {
                 return Err(InputError::new(field(name), format!("{v} is outside the allowed range [0, 90)")));
             }
         }

@@ -11,6 +11,9 @@
 //!
 //! Start at [`World::new`] with a [`WorldConfig`] and a slice of [`ParticleSpec`].
 
+// Validations are written `!(x > 0.0)` on purpose: a NaN must fail them.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod bench;
 pub mod contact_geometry;
 pub mod contact_history;

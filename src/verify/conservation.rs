@@ -49,13 +49,14 @@ fn total_energy(w: &World) -> f64 {
     w.kinetic_energy_translational() + w.kinetic_energy_rotational() + w.elastic_energy()
 }
 
-/// Energy drift in a walled box: the largest `|E(t) - E(0)| / E(0)` sampled every 100 steps.
-/// Velocity Verlet is symplectic, so the error stays bounded (no secular drift) at
-/// O((w dt)^2) of the energy in contacts at any moment; at `t_c/50` that is ~4e-3 of a
-/// contact's energy and a fraction of the total. Tolerance 1e-3 of the total.
+/// Energy drift in a walled box at the default scene's step `t_c/20`: the largest
+/// `|E(t) - E(0)| / E(0)` sampled every 100 steps. Velocity Verlet is symplectic, so the error
+/// stays bounded (no secular drift) at O((w dt)^2) of the energy held in contacts at any moment:
+/// `(pi/20)^2 ~ 2.5 %` of a few per cent of the total. Tolerance 1e-3 of the total (measured
+/// ~4e-4; ~9e-5 at t_c/50, the (dt)^2 scaling).
 pub fn energy_conservation() -> Record {
     let t = Instant::now();
-    let mut w = elastic_gas(true, 50.0, 7);
+    let mut w = elastic_gas(true, 20.0, 7);
     let e0 = total_energy(&w);
     let mut worst: f64 = 0.0;
     for _ in 0..STEPS / 100 {
@@ -69,7 +70,7 @@ pub fn energy_conservation() -> Record {
         worst,
         1e-3,
         t,
-        format!("{} spheres, {STEPS} steps at t_c/50, 6 walls; final (E-E0)/E0 = {final_err:.2e}", w.len()),
+        format!("{} spheres, {STEPS} steps at t_c/20, 6 walls; final (E-E0)/E0 = {final_err:.2e}", w.len()),
     )
 }
 
@@ -78,7 +79,7 @@ pub fn energy_conservation() -> Record {
 /// steps of sums of ~100 terms at 1e-16 each).
 pub fn momentum_conservation() -> Record {
     let t = Instant::now();
-    let mut w = elastic_gas(false, 50.0, 11);
+    let mut w = elastic_gas(false, 20.0, 11);
     let p0 = w.momentum();
     let scale: f64 = (0..w.len()).map(|i| w.particles().mass[i] * w.velocities()[i].norm()).sum();
     let e0 = total_energy(&w);
@@ -93,7 +94,7 @@ pub fn momentum_conservation() -> Record {
         worst,
         1e-12,
         t,
-        format!("{} spheres, {STEPS} steps, no walls; (E-E0)/E0 at end = {:.2e}", w.len(), (total_energy(&w) - e0) / e0),
+        format!("{} spheres, {STEPS} steps at t_c/20, no walls; (E-E0)/E0 at end = {:.2e}", w.len(), (total_energy(&w) - e0) / e0),
     )
 }
 

@@ -11,6 +11,8 @@ use crate::dem::{ParticleSpec, Vec3, Wall, World, WorldConfig};
 use std::time::Instant;
 
 const G: f64 = 9.81;
+/// Tolerance of every friction case (see each case for why).
+pub const TOLERANCE: f64 = 1e-3;
 /// Launch speed of the sliding case [m/s].
 const V0: f64 = 0.5;
 
@@ -71,10 +73,11 @@ fn sliding_run() -> SlidingRun {
     SlidingRun { t_roll, v_roll: sum / n as f64, mu_d }
 }
 
-// Rolling speed after sliding: `5/7 v0` (angular momentum about the contact point is conserved);
-// tolerance 0.5 % (issue 2), the discretisation error being far below it. Time at which sliding
-// ends: `2 v0 / (7 mu_d g)`; tolerance 1 % (issue 2), from the interpolated zero crossing of the
-// slip speed, so the error is well below one step (`dt / t ~ 1e-4`).
+// Rolling speed after sliding: `5/7 v0` (angular momentum about the contact point is conserved).
+// Time at which sliding ends: `2 v0 / (7 mu_d g)`, from the interpolated zero crossing of the
+// slip speed. Tolerance 1e-3 for both (issue 2 accepts 0.5 % and 1 %): the errors left are a
+// fraction of one step over the sliding time (`dt / t ~ 4e-5`) and the residual oscillation of
+// the undamped tangential spring (~2e-4 of the speed, averaged out); measured ~1e-5 and below.
 
 /// Outcome of one incline run.
 pub struct InclineRun {
@@ -126,7 +129,9 @@ pub const SLIP_RATIO: f64 = 1.05;
 
 /// Incline below the threshold: rolls without slip at `5/7 g sin theta` (static friction holds);
 /// above it: slides with `g (sin theta - mu_d cos theta)` (dynamic friction acts). Tolerance
-/// 0.5 %: the slope fit averages the residual tangential oscillation out to well below that.
+/// 1e-3 (issue 2 accepts 0.5 %): the forces are constant once the tilt is on, so velocity Verlet
+/// is exact up to the residual tangential oscillation, which the slope fit averages out
+/// (measured 1e-7 and below).
 pub fn incline() -> Vec<Record> {
     let t = Instant::now();
     let s = incline_run(STICK_RATIO);
@@ -134,7 +139,7 @@ pub fn incline() -> Vec<Record> {
         "incline stick",
         5.0 / 7.0 * G * s.theta.sin(),
         s.acceleration,
-        5e-3,
+        TOLERANCE,
         t,
         format!(
             "tan(theta) = {STICK_RATIO} * 3.5 mu_s (theta = {:.3} deg, mu_s = {:.4}); slip/speed at end {:.1e}",
@@ -149,7 +154,7 @@ pub fn incline() -> Vec<Record> {
         "incline slip",
         G * (s.theta.sin() - s.mu_d * s.theta.cos()),
         s.acceleration,
-        5e-3,
+        TOLERANCE,
         t,
         format!(
             "tan(theta) = {SLIP_RATIO} * 3.5 mu_s (theta = {:.3} deg, mu_d = {:.4}); slip/speed at end {:.2}",
@@ -170,7 +175,7 @@ pub fn all() -> Vec<Record> {
         "sliding to rolling",
         5.0 / 7.0 * V0,
         r.v_roll,
-        5e-3,
+        TOLERANCE,
         t,
         format!("v0 = {V0} m/s, mu_d = {:.4}: rolling speed 5/7 v0", r.mu_d),
     );
@@ -179,7 +184,7 @@ pub fn all() -> Vec<Record> {
         "sliding to rolling time",
         2.0 * V0 / (7.0 * r.mu_d * G),
         r.t_roll,
-        1e-2,
+        TOLERANCE,
         t,
         format!("v0 = {V0} m/s, mu_d = {:.4}: 2 v0 / (7 mu_d g)", r.mu_d),
     );

@@ -52,8 +52,11 @@ pub fn relative_error(expected: f64, measured: f64) -> f64 {
     if r.is_nan() { f64::INFINITY } else { r }
 }
 
+/// A group of cases: runs them all.
+pub type Group = fn() -> Vec<Record>;
+
 /// The groups of cases, in the order `uq verify` runs them: `(group name, run)`.
-pub fn groups() -> Vec<(&'static str, fn() -> Vec<Record>)> {
+pub fn groups() -> Vec<(&'static str, Group)> {
     vec![
         ("relation", restitution_relation::check_values),
         ("collision", collision::all),
