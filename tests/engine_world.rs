@@ -107,3 +107,47 @@ fn energy_ledger_closes_for_a_dropped_pile() {
     let (fine, _, _) = dropped_pile(40.0);
     assert!(fine.abs() < coarse.abs() / 3.0, "imbalance must fall at second order: {coarse:.3e} -> {fine:.3e}");
 }
+
+#[test]
+fn new_contact_params_keep_history_and_match_a_fresh_world() {
+    let mut w = bench::pile(300);
+    w.step_n(3000).unwrap();
+    let contacts = w.contact_count();
+    let springs: Vec<_> = w.neighbour_list().pair_states().filter(|(_, _, h)| h.touching).map(|(i, j, h)| (w.ids()[i], w.ids()[j], h.spring)).collect();
+    let mut pp = w.config().pp;
+    pp.restitution = 0.5;
+    pp.static_friction_deg = 20.0;
+    pp.dynamic_friction_deg = 10.0;
+    let pw = w.config().pw;
+    let mut bad = pp;
+    bad.restitution = 2.0;
+    let before = w.dt();
+    assert_eq!(w.set_contact_params(bad, pw).unwrap_err().field, "pp.restitution");
+    assert_eq!(w.dt(), before, "nothing changes on error");
+    w.set_contact_params(pp, pw).unwrap();
+    // The same time step and material table as a world built with the new parameters.
+    let mut c = w.config().clone();
+    c.pp = pp;
+    let specs: Vec<_> = (0..w.len()).map(|i| ParticleSpec::new(w.positions()[i], w.radii()[i], 1111.0)).collect();
+    let fresh = World::new(c, &specs).unwrap();
+    assert_eq!(w.dt(), fresh.dt());
+    assert_ne!(w.dt(), before, "lower restitution: longer collision, larger dt");
+    assert_eq!(w.materials(), fresh.materials());
+    // Contacts and their springs are kept.
+    assert_eq!(w.contact_count(), contacts);
+    let after: Vec<_> = w.neighbour_list().pair_states().filter(|(_, _, h)| h.touching).map(|(i, j, h)| (w.ids()[i], w.ids()[j], h.spring)).collect();
+    let key = |v: &[(u64, u64, Vec3)]| {
+        let mut v: Vec<_> = v.iter().map(|&(a, b, s)| if a < b { (a, b, s) } else { (b, a, -s) }).collect();
+        v.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+        v
+    };
+    let (a, b) = (key(&springs), key(&after));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!((x.0, x.1), (y.0, y.1), "the same contacts");
+        // Equal to round-off: the evaluation at the change projects each spring into its
+        // (unchanged) tangent plane once more.
+        assert!((x.2 - y.2).norm() <= 1e-12 * x.2.norm().max(1e-300), "spring of ({}, {}) changed", x.0, x.1);
+    }
+    w.step_n(100).unwrap();
+}

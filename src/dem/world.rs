@@ -232,6 +232,22 @@ impl World {
         self.walls.iter().enumerate().filter_map(|(k, w)| w.as_ref().map(|w| (WallId(k as u32), w)))
     }
 
+    /// Gives the world new contact parameters (e.g. a parameter study's sample on a settled
+    /// placement), keeping particles, walls and contact history. The material table and every
+    /// pair's stiffness and damping are derived anew, and the time step too (`t_c / n_c` follows
+    /// the new collision time; a fixed `dt` is checked against the new critical step). On error
+    /// nothing changes.
+    pub fn set_contact_params(&mut self, pp: ContactParams, pw: ContactParams) -> Result<(), InputError> {
+        let materials = MaterialTable::new(&pp, &pw)?;
+        let timing = timestep::timing(self.config.time_step, &materials, &self.particles, self.config.allow_unstable_dt)?;
+        self.config.pp = pp;
+        self.config.pw = pw;
+        self.materials = materials;
+        self.timing = timing;
+        self.refresh(None);
+        Ok(())
+    }
+
     pub fn set_gravity(&mut self, g: Vec3) {
         self.config.gravity = g;
         self.rebaseline();
