@@ -19,6 +19,10 @@ pub const PW_RESTITUTION: f64 = 0.79;
 pub const LADDER: [f64; 4] = [20.0, 50.0, 100.0, 200.0];
 /// Tolerance at the finest step.
 pub const TOLERANCE: f64 = 2e-3;
+/// Tolerance at the coarser steps (down to the default scene's `t_c/20`): 1 %, below the
+/// experiment's own scatter of restitution (table 1: sd/mean 1.4 % pp, 3.5 % pw), so the
+/// default step does not bias restitution by more than the measurement could resolve.
+pub const COARSE_TOLERANCE: f64 = 1e-2;
 
 /// Approach speed [m/s] (of the order of the repose box's impacts).
 const SPEED: f64 = 0.5;
@@ -103,8 +107,8 @@ pub fn observed_order(n_c: &[f64], errors: &[f64]) -> f64 {
     sxy / sxx
 }
 
-/// The ladder for one contact type: a record per step size (the finest must meet [`TOLERANCE`];
-/// the coarser ones are reported against the same number, informative), and one for the order:
+/// The ladder for one contact type: a record per step size (the finest must meet [`TOLERANCE`],
+/// the coarser ones [`COARSE_TOLERANCE`]), and one for the order:
 /// the error must fall at every refinement and the fitted order must be at least 1.5 (the scheme
 /// is second order with the onset correction of [`crate::dem::contact_law`]; without it, first).
 fn ladder(label: &str, e: f64, measure: fn(f64, f64, f64) -> f64) -> Vec<Record> {
@@ -117,12 +121,9 @@ fn ladder(label: &str, e: f64, measure: fn(f64, f64, f64) -> f64) -> Vec<Record>
         let m = measure(e, n_c);
         let finest = n_c == LADDER[LADDER.len() - 1];
         let name = if finest { format!("restitution {label} e={e}") } else { format!("restitution {label} e={e} dt=t_c/{n_c}") };
-        let mut r = Record::compare(name, e, m, TOLERANCE, t, format!("dt = t_c/{n_c}, {PHASES} onset phases"));
+        let tolerance = if finest { TOLERANCE } else { COARSE_TOLERANCE };
+        let r = Record::compare(name, e, m, tolerance, t, format!("dt = t_c/{n_c}, {PHASES} onset phases"));
         errors.push(r.rel_error);
-        if !finest {
-            r.detail = "coarse step: reported for the convergence study; only t_c/200 must meet the tolerance".into();
-            r.passed = true;
-        }
         out.push(r);
     }
     let order = observed_order(&LADDER, &errors);
