@@ -151,3 +151,15 @@ fn new_contact_params_keep_history_and_match_a_fresh_world() {
     }
     w.step_n(100).unwrap();
 }
+
+#[test]
+fn a_world_emptied_by_removal_keeps_stepping() {
+    let specs: Vec<_> = (0..5).map(|k| ParticleSpec::new(Vec3::new(0.02 * k as f64, 0.0, 0.1), 0.005, 1111.0)).collect();
+    let mut w = World::new(config(), &specs).unwrap();
+    w.add_wall(Wall::plane(Vec3::ZERO, Vec3::new(0.0, 0.0, 1.0)).unwrap());
+    assert_eq!(w.remove_particles_where(|_| true), 5);
+    assert!(w.is_empty());
+    w.step_n(10).unwrap();
+    assert_eq!(w.kinetic_energy_translational(), 0.0);
+    assert_eq!(w.particle_steps(), 0);
+}

@@ -57,9 +57,12 @@ pub fn evaluate(n: Vec3, s: f64, vc: Vec3, approach: f64, dt: f64, c: &LawCoeffi
     let elastic = c.kn * s;
     let fn_ = (elastic + c.cn * approach).max(0.0);
     // Fraction of the step the bodies touched (1 for a contact that already touched).
-    let born = !state.touching && dt > 0.0;
-    let phi = if born && sdot > 0.0 { (s / (sdot * dt)).min(1.0) } else { 1.0 };
-    let onset_impulse = if born { n * (-(phi - 0.5) * dt * (fn_ - elastic)) } else { Vec3::ZERO };
+    // Only a contact born approaching has an onset within the step (a sphere sliding into an
+    // edge may touch while not approaching: nothing to correct there).
+    let born = !state.touching && dt > 0.0 && sdot > 0.0;
+    let phi = if born { (s / (sdot * dt)).min(1.0) } else { 1.0 };
+    // Net impulse of the step stays `phi dt F_damp + dt/2 F_elastic >= 0`: never a pull.
+    let onset_impulse = if born { n * (-(phi - 0.5) * dt * (fn_ - elastic).max(0.0)) } else { Vec3::ZERO };
 
     // Work of the dashpot over the step, by the midpoint rule: the normal force evaluated at the
     // step's middle (overlap `s - sdot dt/2`, rate `sdot`, the half-step rate) times the overlap
