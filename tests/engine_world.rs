@@ -138,7 +138,7 @@ fn new_contact_params_keep_history_and_match_a_fresh_world() {
     let after: Vec<_> = w.neighbour_list().pair_states().filter(|(_, _, h)| h.touching).map(|(i, j, h)| (w.ids()[i], w.ids()[j], h.spring)).collect();
     let key = |v: &[(u64, u64, Vec3)]| {
         let mut v: Vec<_> = v.iter().map(|&(a, b, s)| if a < b { (a, b, s) } else { (b, a, -s) }).collect();
-        v.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+        v.sort_by_key(|x| (x.0, x.1));
         v
     };
     let (a, b) = (key(&springs), key(&after));

@@ -78,14 +78,18 @@ pub fn evaluate(n: Vec3, s: f64, vc: Vec3, approach: f64, dt: f64, c: &LawCoeffi
         if fsn != 0.0 {
             let before = fs.norm2();
             fs -= n * fsn;
-            // Length kept: scale by 1/sqrt(1 - x), x = fsn^2/|F_s|^2. The normal turns little
-            // in a step (x ~ 1e-8), where the series 1 + x/2 + 3x^2/8 is exact to the last bit
-            // and spares a square root.
-            let x = fsn * fsn / before;
-            if x < 1e-5 {
-                fs *= 1.0 + x * (0.5 + 0.375 * x);
-            } else if x < 1.0 {
-                fs *= 1.0 / (1.0 - x).sqrt();
+            // Length kept: scale by 1/sqrt(1 - x), x = fsn^2/|F_s|^2. The normal turns little in
+            // a step: below x = 2^-53 the factor is 1 to the last bit (no division at all, the
+            // usual case in a resting pile); below 1e-5 the series 1 + x/2 + 3x^2/8 is exact to
+            // the last bit and spares a square root.
+            let fsn2 = fsn * fsn;
+            if fsn2 >= f64::EPSILON * 0.5 * before {
+                let x = fsn2 / before;
+                if x < 1e-5 {
+                    fs *= 1.0 + x * (0.5 + 0.375 * x);
+                } else if x < 1.0 {
+                    fs *= 1.0 / (1.0 - x).sqrt();
+                }
             }
         }
         fs

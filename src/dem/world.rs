@@ -277,8 +277,7 @@ impl World {
         let dt = self.timing.dt;
         let g = self.config.gravity;
         let t0 = Instant::now();
-        integrator::half_kick(&mut self.particles, g, 0.5 * dt);
-        let (max_d2, momentum) = integrator::drift(&mut self.particles, g, dt, &self.nl.reference);
+        let (max_d2, momentum) = integrator::kick_drift(&mut self.particles, g, dt, &self.nl.reference);
         self.ledger.gravity_work += dt * g.dot(momentum);
         let t1 = Instant::now();
         self.counters.integrate += t1 - t0;
