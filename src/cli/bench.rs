@@ -69,9 +69,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 report.bytes_per_particle,
                 peak.map_or("n/a".into(), |b| format!("{:.1} MB", b as f64 / 1e6)),
             );
-            let total: f64 = report.stages.iter().map(|s| s.1).sum::<f64>().max(1e-300);
-            for (name, t) in &report.stages {
-                println!("         {:<10} {:>8.3} s {:>5.1} %", name, t, 100.0 * t / total);
+            let total: f64 = report.stages.iter().map(|s| s.seconds).sum::<f64>().max(1e-300);
+            for s in &report.stages {
+                println!("         {:<10} {:>8.3} s {:>5.1} %", s.stage, s.seconds, 100.0 * s.seconds / total);
             }
         }
         rows.push(serde_json::json!({ "report": report, "peak_rss_bytes": peak }));

@@ -18,6 +18,13 @@ pub struct BenchSpec {
     pub measure_steps: u64,
 }
 
+/// Wall time of one stage of the step.
+#[derive(Clone, Debug, Serialize)]
+pub struct StageTime {
+    pub stage: String,
+    pub seconds: f64,
+}
+
 /// What was measured (over the measured steps only).
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchReport {
@@ -30,8 +37,8 @@ pub struct BenchReport {
     /// Particle-steps per CPU second (what the machine's load does not change).
     pub particle_steps_per_cpu_s: Option<f64>,
     pub neighbour_rebuilds: u64,
-    /// `(stage, seconds)` over the measured steps.
-    pub stages: Vec<(String, f64)>,
+    /// Wall time per stage over the measured steps.
+    pub stages: Vec<StageTime>,
     pub heap_bytes: usize,
     pub bytes_per_particle: f64,
     /// Listed neighbour pairs (half list) per particle.
@@ -104,7 +111,7 @@ pub fn run(spec: BenchSpec, cpu_clock: &dyn Fn() -> Option<f64>) -> Result<Bench
     let cpu_s = cpu_clock().zip(cpu0).map(|(b, a)| b - a);
     let after = *w.counters();
     let n = w.len();
-    let stages = after.stages().iter().zip(before.stages()).map(|(a, b)| (a.0.to_string(), a.1 - b.1)).collect();
+    let stages = after.stages().iter().zip(before.stages()).map(|(a, b)| StageTime { stage: a.0.to_string(), seconds: a.1 - b.1 }).collect();
     Ok(BenchReport {
         particles: n,
         steps: spec.measure_steps,
