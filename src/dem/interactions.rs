@@ -100,10 +100,10 @@ fn pair_kernel(
                 continue;
             };
             let (nrm, s) = (c.normal, c.overlap);
-            // Lever arms to the contact point, the middle of the overlap.
-            let ai = nrm * (ri - 0.5 * s);
-            let aj = nrm * -(rj - 0.5 * s);
-            let vc = vi + wi.cross(ai) - p.velocity[j] - p.angular_velocity[j].cross(aj);
+            // Lever arms to the contact point, the middle of the overlap: `a_i = li n`,
+            // `a_j = -lj n`, so `w_i x a_i - w_j x a_j = (li w_i + lj w_j) x n` (one cross product).
+            let (li, lj) = (ri - 0.5 * s, rj - 0.5 * s);
+            let vc = vi - p.velocity[j] + (wi * li + p.angular_velocity[j] * lj).cross(nrm);
             let approach = (vpi - p.velocity_predicted[j]).dot(nrm);
             let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, phys[k]), state);
             normal_dissipation += out.normal_dissipation;
@@ -113,10 +113,12 @@ fn pair_kernel(
                 tally.impulses.push((i as u32, out.onset_impulse));
                 tally.impulses.push((j as u32, -out.onset_impulse));
             }
+            // Torques `a_i x F` and `a_j x (-F)`: both along `n x F`.
+            let nxf = nrm.cross(out.force);
             fi += out.force;
-            ti += ai.cross(out.force);
+            ti += nxf * li;
             force[j] -= out.force;
-            torque[j] -= aj.cross(out.force);
+            torque[j] += nxf * lj;
         }
         force[i] += fi;
         torque[i] += ti;
