@@ -1,2 +1,213 @@
 //! Analytic test models (Ishigami, Sobol G) with exact sensitivity indices.
-//! Owned by the study-runner work (issue 4).
+//! Owned by the study-runner work (issue 4); written by the statistics work.
+//!
+//! They let the UQ machinery be checked against known answers in seconds. Each takes an optional
+//! per-run delay (the input `delay_s`, else the model's own `delay`) that sleeps in small steps,
+//! polling the run's cancel flag and deadline, so resume and kill tests can interrupt a run in the
+//! middle.
+
+use super::{Model, RunContext, RunInputs, RunOutput, Status};
+use crate::error::InputError;
+use std::f64::consts::PI;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+/// The input that overrides a model's per-run delay, in seconds.
+pub const DELAY_INPUT: &str = "delay_s";
+
+/// How often a delayed run looks at its cancel flag and deadline.
+const POLL: Duration = Duration::from_millis(5);
+
+/// Sleeps `delay`, giving up early with `Timeout` when the run is cancelled or past its deadline.
+fn wait(delay: Duration, ctx: &RunContext) -> Result<(), RunOutput> {
+    let end = Instant::now() + delay;
+    loop {
+        if ctx.cancel.load(Ordering::Relaxed) {
+            return Err(stopped("cancelled"));
+        }
+        let now = Instant::now();
+        if ctx.deadline.is_some_and(|d| now >= d) {
+            return Err(stopped("run timeout"));
+        }
+        if now >= end {
+            return Ok(());
+        }
+        std::thread::sleep(POLL.min(end - now));
+    }
+}
+
+fn stopped(why: &str) -> RunOutput {
+    RunOutput { status: Status::Timeout, message: why.into(), outputs: vec![("y".into(), f64::NAN)] }
+}
+
+fn failed(message: String) -> RunOutput {
+    RunOutput { status: Status::Failed, message, outputs: vec![("y".into(), f64::NAN)] }
+}
+
+/// The run's delay: the `delay_s` input if given, else the model's default.
+fn delay_of(inputs: &RunInputs, default: Duration) -> Result<Duration, RunOutput> {
+    match inputs.get(DELAY_INPUT) {
+        None => Ok(default),
+        Some(s) => Duration::try_from_secs_f64(s).map_err(|_| failed(format!("{DELAY_INPUT} = {s} is not a duration >= 0"))),
+    }
+}
+
+/// Reads `x1..x{k}`; a missing one fails the run.
+fn xs(inputs: &RunInputs, k: usize) -> Result<Vec<f64>, RunOutput> {
+    (1..=k).map(|i| inputs.get(&format!("x{i}")).ok_or_else(|| failed(format!("missing input x{i}")))).collect()
+}
+
+/// Evaluates `f` after the delay, as a one-output run.
+fn run(inputs: &RunInputs, ctx: &RunContext, default_delay: Duration, k: usize, f: impl Fn(&[f64]) -> f64) -> RunOutput {
+    let result = (|| {
+        let delay = delay_of(inputs, default_delay)?;
+        let x = xs(inputs, k)?;
+        wait(delay, ctx)?;
+        Ok(f(&x))
+    })();
+    match result {
+        Ok(y) => RunOutput { status: Status::Ok, message: String::new(), outputs: vec![("y".into(), y)] },
+        Err(out) => out,
+    }
+}
+
+/// The Ishigami function (Ishigami & Homma 1990),
+/// `y = sin x1 + a sin^2 x2 + b x3^4 sin x1` with `x_i ~ U(-pi, pi)`.
+///
+/// Inputs `x1, x2, x3`; optional inputs `a`, `b` override the model's own (default 7 and 0.1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ishigami {
+    pub a: f64,
+    pub b: f64,
+    /// Default per-run delay (overridden by the `delay_s` input).
+    pub delay: Duration,
+}
+
+impl Default for Ishigami {
+    fn default() -> Self {
+        Ishigami { a: 7.0, b: 0.1, delay: Duration::ZERO }
+    }
+}
+
+impl Ishigami {
+    /// The function itself.
+    pub fn value(a: f64, b: f64, x: [f64; 3]) -> f64 {
+        x[0].sin() * (1.0 + b * x[2].powi(4)) + a * x[1].sin().powi(2)
+    }
+
+    /// Partial variances `(V1, V2, V13, V)`: `V1 = (1 + b pi^4/5)^2 / 2`, `V2 = a^2/8`,
+    /// `V13 = 8 b^2 pi^8 / 225`, `V = V1 + V2 + V13`.
+    fn partial_variances(&self) -> (f64, f64, f64, f64) {
+        let pi4 = PI.powi(4);
+        let v1 = 0.5 * (1.0 + self.b * pi4 / 5.0).powi(2);
+        let v2 = self.a * self.a / 8.0;
+        let v13 = 8.0 * self.b * self.b * pi4 * pi4 / 225.0;
+        (v1, v2, v13, v1 + v2 + v13)
+    }
+
+    /// The exact mean `a / 2`.
+    pub fn mean(&self) -> f64 {
+        self.a / 2.0
+    }
+
+    /// The exact variance.
+    pub fn variance(&self) -> f64 {
+        self.partial_variances().3
+    }
+
+    /// Exact first-order indices `[V1/V, V2/V, 0]` (a = 7, b = 0.1: 0.3139, 0.4424, 0).
+    pub fn first_order(&self) -> [f64; 3] {
+        let (v1, v2, _, v) = self.partial_variances();
+        [v1 / v, v2 / v, 0.0]
+    }
+
+    /// Exact total indices `[(V1+V13)/V, V2/V, V13/V]` (a = 7, b = 0.1: 0.5576, 0.4424, 0.2437).
+    pub fn total_order(&self) -> [f64; 3] {
+        let (v1, v2, v13, v) = self.partial_variances();
+        [(v1 + v13) / v, v2 / v, v13 / v]
+    }
+}
+
+impl Model for Ishigami {
+    fn input_names(&self) -> Vec<String> {
+        ["x1", "x2", "x3", "a", "b", DELAY_INPUT].map(String::from).to_vec()
+    }
+    fn output_names(&self) -> Vec<String> {
+        vec!["y".into()]
+    }
+    fn evaluate(&self, inputs: &RunInputs, ctx: &RunContext) -> RunOutput {
+        let a = inputs.get("a").unwrap_or(self.a);
+        let b = inputs.get("b").unwrap_or(self.b);
+        run(inputs, ctx, self.delay, 3, |x| Ishigami::value(a, b, [x[0], x[1], x[2]]))
+    }
+}
+
+/// The Sobol G function (Sobol 1993; Saltelli & Sobol 1995),
+/// `y = prod_i (|4 x_i - 2| + a_i) / (1 + a_i)` with `x_i ~ U(0, 1)`; small `a_i` means important.
+///
+/// Inputs `x1..xk` for `k` coefficients.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SobolG {
+    a: Vec<f64>,
+    /// Default per-run delay (overridden by the `delay_s` input).
+    pub delay: Duration,
+}
+
+impl SobolG {
+    /// A G function with coefficients `a` (each `>= 0`; at least one).
+    pub fn new(a: Vec<f64>) -> Result<Self, InputError> {
+        if a.is_empty() {
+            return Err(InputError::new("model.a", "needs at least one coefficient"));
+        }
+        if let Some((i, v)) = a.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v >= 0.0)) {
+            return Err(InputError::new(format!("model.a[{i}]"), format!("{v} is outside the allowed range [0, inf)")));
+        }
+        Ok(SobolG { a, delay: Duration::ZERO })
+    }
+
+    /// The coefficients.
+    pub fn coefficients(&self) -> &[f64] {
+        &self.a
+    }
+
+    /// The function itself (`x.len()` must equal the number of coefficients).
+    pub fn value(&self, x: &[f64]) -> f64 {
+        self.a.iter().zip(x).map(|(a, x)| ((4.0 * x - 2.0).abs() + a) / (1.0 + a)).product()
+    }
+
+    /// Partial variances `V_i = 1 / (3 (1 + a_i)^2)`.
+    fn partial_variances(&self) -> Vec<f64> {
+        self.a.iter().map(|a| 1.0 / (3.0 * (1.0 + a).powi(2))).collect()
+    }
+
+    /// The exact variance `prod (1 + V_i) - 1` (the mean is 1).
+    pub fn variance(&self) -> f64 {
+        self.partial_variances().iter().map(|v| 1.0 + v).product::<f64>() - 1.0
+    }
+
+    /// Exact first-order indices `V_i / V`.
+    pub fn first_order(&self) -> Vec<f64> {
+        let v = self.variance();
+        self.partial_variances().iter().map(|vi| vi / v).collect()
+    }
+
+    /// Exact total indices `V_i prod_{j != i} (1 + V_j) / V`.
+    pub fn total_order(&self) -> Vec<f64> {
+        let vs = self.partial_variances();
+        let v = self.variance();
+        let all: f64 = vs.iter().map(|v| 1.0 + v).product();
+        vs.iter().map(|vi| vi * all / (1.0 + vi) / v).collect()
+    }
+}
+
+impl Model for SobolG {
+    fn input_names(&self) -> Vec<String> {
+        (1..=self.a.len()).map(|i| format!("x{i}")).chain([DELAY_INPUT.to_string()]).collect()
+    }
+    fn output_names(&self) -> Vec<String> {
+        vec!["y".into()]
+    }
+    fn evaluate(&self, inputs: &RunInputs, ctx: &RunContext) -> RunOutput {
+        run(inputs, ctx, self.delay, self.a.len(), |x| self.value(x))
+    }
+}
