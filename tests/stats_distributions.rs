@@ -68,7 +68,9 @@ fn truncation_intersects_k_sd_with_the_physical_range() {
 /// Symmetric truncation at +/- 1 sd: mean = mu, var = sd^2 (1 - 2 phi(1) / (2 Phi(1) - 1)).
 #[test]
 fn truncated_moments_match_the_closed_form_for_a_symmetric_cut() {
-    let d = Distribution::from(TruncatedNormal::new("x", 3.0, 2.0, 1.0, (f64::NEG_INFINITY, f64::INFINITY)).unwrap());
+    let d = Distribution::from(
+        TruncatedNormal::new("x", 3.0, 2.0, 1.0, (f64::NEG_INFINITY, f64::INFINITY)).unwrap(),
+    );
     let var = 4.0 * (1.0 - 2.0 * normal::pdf(1.0) / (2.0 * normal::cdf(1.0) - 1.0));
     assert!((d.mean() - 3.0).abs() < 1e-14);
     assert!((d.sd() - var.sqrt()).abs() < 1e-14);

@@ -48,17 +48,26 @@ fn failed(message: String) -> RunOutput {
 fn delay_of(inputs: &RunInputs, default: Duration) -> Result<Duration, RunOutput> {
     match inputs.get(DELAY_INPUT) {
         None => Ok(default),
-        Some(s) => Duration::try_from_secs_f64(s).map_err(|_| failed(format!("{DELAY_INPUT} = {s} is not a duration >= 0"))),
+        Some(s) => Duration::try_from_secs_f64(s)
+            .map_err(|_| failed(format!("{DELAY_INPUT} = {s} is not a duration >= 0"))),
     }
 }
 
 /// Reads `x1..x{k}`; a missing one fails the run.
 fn xs(inputs: &RunInputs, k: usize) -> Result<Vec<f64>, RunOutput> {
-    (1..=k).map(|i| inputs.get(&format!("x{i}")).ok_or_else(|| failed(format!("missing input x{i}")))).collect()
+    (1..=k)
+        .map(|i| inputs.get(&format!("x{i}")).ok_or_else(|| failed(format!("missing input x{i}"))))
+        .collect()
 }
 
 /// Evaluates `f` after the delay, as a one-output run.
-fn run(inputs: &RunInputs, ctx: &RunContext, default_delay: Duration, k: usize, f: impl Fn(&[f64]) -> f64) -> RunOutput {
+fn run(
+    inputs: &RunInputs,
+    ctx: &RunContext,
+    default_delay: Duration,
+    k: usize,
+    f: impl Fn(&[f64]) -> f64,
+) -> RunOutput {
     let result = (|| {
         let delay = delay_of(inputs, default_delay)?;
         let x = xs(inputs, k)?;
@@ -160,7 +169,10 @@ impl SobolG {
             return Err(InputError::new("model.a", "needs at least one coefficient"));
         }
         if let Some((i, v)) = a.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v >= 0.0)) {
-            return Err(InputError::new(format!("model.a[{i}]"), format!("{v} is outside the allowed range [0, inf)")));
+            return Err(InputError::new(
+                format!("model.a[{i}]"),
+                format!("{v} is outside the allowed range [0, inf)"),
+            ));
         }
         Ok(SobolG { a, delay: Duration::ZERO })
     }

@@ -134,7 +134,10 @@ impl TruncatedNormal {
         let mean = finite(field, "mean", mean)?;
         let sd = positive_sd(field, sd)?;
         if !(k > 0.0) {
-            return Err(InputError::new(field_of(field, "k"), format!("{k} is outside the allowed range (0, inf]")));
+            return Err(InputError::new(
+                field_of(field, "k"),
+                format!("{k} is outside the allowed range (0, inf]"),
+            ));
         }
         if !(lo < hi) {
             return Err(InputError::new(field, format!("the physical range [{lo}, {hi}] is empty")));
@@ -235,7 +238,8 @@ impl TruncatedNormal {
         let xphi = |x: f64| if x.is_finite() { x * normal::pdf(x) } else { 0.0 };
         let lambda = (normal::pdf(self.alpha) - normal::pdf(self.beta)) / self.mass;
         let mean = self.mean + self.sd * lambda;
-        let var = self.sd * self.sd * (1.0 + (xphi(self.alpha) - xphi(self.beta)) / self.mass - lambda * lambda);
+        let var =
+            self.sd * self.sd * (1.0 + (xphi(self.alpha) - xphi(self.beta)) / self.mass - lambda * lambda);
         (mean, var.max(0.0).sqrt())
     }
 }

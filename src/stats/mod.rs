@@ -4,11 +4,30 @@
 //! Everything here is a function of slices and seeds: no files, no threads, no global state.
 //! `docs/statistics.md` states the formulas, conventions and measured costs.
 
+pub mod area_metric;
+pub mod bootstrap;
+pub mod correlation;
+pub mod describe;
 pub mod design;
 pub mod distribution;
 pub mod normal;
+pub mod rank;
+pub mod regression;
 pub mod seed;
+pub mod sensitivity;
+pub mod sobol_indices;
+pub mod variance_split;
+pub mod vv20;
 
+pub use area_metric::{area_metric, area_metric_empirical};
+pub use bootstrap::{Bootstrap, Estimate, Interval};
+pub use correlation::{pearson, prcc, spearman};
+pub use describe::{Describe, describe};
 pub use design::{Block, Points, Saltelli, SaltelliLabel, Sobol};
 pub use distribution::{Distribution, Fixed, Normal, TruncatedNormal, Uniform};
+pub use regression::{Src, src};
 pub use seed::{derive_seed, stream};
+pub use sensitivity::{CorrelationSensitivity, correlation_sensitivity};
+pub use sobol_indices::{SaltelliOutputs, SobolEstimate, SobolIndices, sobol_bootstrap, sobol_indices};
+pub use variance_split::{VarianceSplit, VarianceSplitEstimate, variance_split, variance_split_bootstrap};
+pub use vv20::{Vv20, Vv20Input, vv20};

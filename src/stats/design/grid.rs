@@ -8,7 +8,10 @@ use crate::error::InputError;
 /// values for a factor indexes them with these.
 pub fn grid_levels(levels: &[usize]) -> Result<Vec<Vec<usize>>, InputError> {
     if let Some(i) = levels.iter().position(|&l| l == 0) {
-        return Err(bad_design(&format!("design.levels[{i}]"), "0 is outside the allowed range [1, inf)".into()));
+        return Err(bad_design(
+            &format!("design.levels[{i}]"),
+            "0 is outside the allowed range [1, inf)".into(),
+        ));
     }
     let n: usize = levels.iter().product();
     Ok((0..n)
@@ -28,7 +31,9 @@ pub fn grid_levels(levels: &[usize]) -> Result<Vec<Vec<usize>>, InputError> {
 pub fn grid(levels: &[usize]) -> Result<Points, InputError> {
     let data = grid_levels(levels)?
         .into_iter()
-        .flat_map(|idx| idx.into_iter().zip(levels).map(|(i, &l)| (i as f64 + 0.5) / l as f64).collect::<Vec<_>>())
+        .flat_map(|idx| {
+            idx.into_iter().zip(levels).map(|(i, &l)| (i as f64 + 0.5) / l as f64).collect::<Vec<_>>()
+        })
         .collect();
     Ok(Points::new(levels.len(), data))
 }

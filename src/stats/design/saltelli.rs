@@ -64,7 +64,10 @@ pub fn saltelli(n: usize, d: usize, seed: u64) -> Result<Saltelli, InputError> {
         let below = if n > 1 { 1usize << (usize::BITS - 1 - n.leading_zeros()) } else { 1 };
         return Err(bad_design(
             "design.n",
-            format!("{n} is not a power of two (a Saltelli design needs N = 2^m, e.g. {below} or {})", below * 2),
+            format!(
+                "{n} is not a power of two (a Saltelli design needs N = 2^m, e.g. {below} or {})",
+                below * 2
+            ),
         ));
     }
     if d == 0 {
