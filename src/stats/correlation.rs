@@ -7,37 +7,28 @@
 //! inverse `P` of the correlation matrix of `(ranked inputs, ranked y)`:
 //! `PRCC_i = -P_iy / sqrt(P_ii P_yy)`, the textbook identity for partial correlations.
 
+use crate::stats::describe::{centred_dot, weighted_sum};
 use crate::stats::rank::RankOrder;
 use nalgebra::DMatrix;
 
 /// The weighted correlation matrix of `cols` (each of length `n`, weights `w`), and which columns
-/// vary at all (a constant column has no correlation; its row and column are NaN).
+/// vary at all (a constant column has no correlation; its row and column are NaN). Two passes
+/// (means, then centred cross products), one vectorised dot product per pair of columns.
 pub(crate) fn correlation_matrix(cols: &[&[f64]], w: &[f64]) -> (DMatrix<f64>, Vec<bool>) {
     let m = cols.len();
     let total: f64 = w.iter().sum();
-    let means: Vec<f64> =
-        cols.iter().map(|c| c.iter().zip(w).map(|(x, w)| w * x).sum::<f64>() / total).collect();
+    let means: Vec<f64> = cols.iter().map(|c| weighted_sum(c, w) / total).collect();
     let mut cov = DMatrix::<f64>::zeros(m, m);
-    let mut centred = vec![0.0; m];
-    for (i, &wi) in w.iter().enumerate() {
-        if wi == 0.0 {
-            continue;
-        }
-        for (c, (col, mean)) in centred.iter_mut().zip(cols.iter().zip(&means)) {
-            *c = col[i] - mean;
-        }
-        for a in 0..m {
-            let wa = wi * centred[a];
-            for b in a..m {
-                cov[(a, b)] += wa * centred[b];
-            }
+    for a in 0..m {
+        for b in a..m {
+            cov[(a, b)] = centred_dot(cols[a], cols[b], w, means[a], means[b]);
         }
     }
     let sd: Vec<f64> = (0..m).map(|a| cov[(a, a)].sqrt()).collect();
     // a column varies if its spread is above rounding noise relative to its magnitude
     let varies: Vec<bool> = (0..m)
         .map(|a| {
-            let scale = cols[a].iter().fold(0.0f64, |s, x| s.max(x.abs())).max(f64::MIN_POSITIVE);
+            let scale = means[a].abs().max(sd[a] / total.sqrt()).max(f64::MIN_POSITIVE);
             sd[a] > 1e-12 * scale * total.sqrt()
         })
         .collect();

@@ -41,9 +41,41 @@ pub fn mean_sd(x: &[f64]) -> (f64, f64) {
 /// the same numbers as [`mean_sd`] of the expanded sample.
 pub fn weighted_mean_sd(x: &[f64], w: &[f64]) -> (f64, f64) {
     let n: f64 = w.iter().sum();
-    let mean = x.iter().zip(w).map(|(x, w)| w * x).sum::<f64>() / n;
-    let ss: f64 = x.iter().zip(w).map(|(x, w)| w * (x - mean) * (x - mean)).sum();
-    (mean, (ss / (n - 1.0)).sqrt())
+    let mean = weighted_sum(x, w) / n;
+    (mean, (centred_dot(x, x, w, mean, mean) / (n - 1.0)).sqrt())
+}
+
+/// `sum_i w_i (x_i - mx)(y_i - my)`, with four partial sums so the loop vectorises (a single
+/// running sum would serialise on the floating-point add).
+pub(crate) fn centred_dot(x: &[f64], y: &[f64], w: &[f64], mx: f64, my: f64) -> f64 {
+    let mut acc = [0.0; 4];
+    let (xc, yc, wc) = (x.chunks_exact(4), y.chunks_exact(4), w.chunks_exact(4));
+    let tail: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .zip(wc.remainder())
+        .map(|((a, b), w)| w * (a - mx) * (b - my))
+        .sum();
+    for ((a, b), w) in xc.zip(yc).zip(wc) {
+        for k in 0..4 {
+            acc[k] += w[k] * (a[k] - mx) * (b[k] - my);
+        }
+    }
+    acc.iter().sum::<f64>() + tail
+}
+
+/// `sum_i w_i x_i`, vectorised like [`centred_dot`].
+pub(crate) fn weighted_sum(x: &[f64], w: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (xc, wc) = (x.chunks_exact(4), w.chunks_exact(4));
+    let tail: f64 = xc.remainder().iter().zip(wc.remainder()).map(|(a, w)| w * a).sum();
+    for (a, w) in xc.zip(wc) {
+        for k in 0..4 {
+            acc[k] += w[k] * a[k];
+        }
+    }
+    acc.iter().sum::<f64>() + tail
 }
 
 /// The type-7 quantile at `p` in [0, 1] of `sorted` (ascending; NaN when empty).
