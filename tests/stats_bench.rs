@@ -58,4 +58,5 @@ fn costs_at_study_scale() {
     });
     let reference = Distribution::from(Normal::new("r", 10.0, 2.0).unwrap());
     time("area metric against a normal: 1e5 rows", || area_metric(&y, &reference));
+    time("area metric with bootstrap: 1e5 rows, B = 1000", || bootstrap_area_metric(&y, &reference, &cfg));
 }

@@ -1,6 +1,10 @@
 //! The area metric and the ASME V&V 20 comparison.
 
-use uq::stats::{Distribution, Normal, Uniform, Vv20Input, area_metric, area_metric_empirical, vv20};
+use uq::stats::bootstrap::bootstrap;
+use uq::stats::{
+    Bootstrap, Distribution, Normal, Uniform, Vv20Input, area_metric, area_metric_empirical,
+    bootstrap_area_metric, vv20,
+};
 
 #[test]
 fn area_metric_by_hand() {
@@ -34,6 +38,21 @@ fn area_metric_against_two_normals_matches_the_analytic_values() {
     // empirical against a stratified sample of the reference agrees with the analytic form
     let y: Vec<f64> = x.iter().map(|v| 0.5 + v).collect();
     assert!((area_metric_empirical(&x, &y) - 0.5).abs() < 1e-9);
+}
+
+/// The weighted O(n) resample path gives the same interval as materialising each resample (of
+/// the sorted sample, which is what it resamples) and calling `area_metric` on it.
+#[test]
+fn bootstrap_area_metric_matches_the_materialised_bootstrap() {
+    let mut x: Vec<f64> = (0..300).map(|i| ((i * 37) % 300) as f64 / 30.0).collect();
+    x.sort_unstable_by(f64::total_cmp);
+    let reference = Distribution::from(Normal::new("r", 5.0, 3.0).unwrap());
+    let cfg = Bootstrap { resamples: 200, level: 0.9, seed: 4 };
+    let fast = bootstrap_area_metric(&x, &reference, &cfg);
+    let slow = bootstrap(&x, &cfg, |s| area_metric(s, &reference));
+    assert!((fast.value - area_metric(&x, &reference)).abs() < 1e-15);
+    assert!((fast.lo - slow.lo).abs() < 1e-12 && (fast.hi - slow.hi).abs() < 1e-12, "{fast:?} {slow:?}");
+    assert!(fast.lo < fast.value && fast.value < fast.hi);
 }
 
 #[test]

@@ -8,6 +8,7 @@
 //! ([`Distribution::cdf_integral`]).
 
 use crate::stats::Distribution;
+use crate::stats::bootstrap::{Bootstrap, Estimate, bootstrap_weighted};
 
 fn sorted(x: &[f64]) -> Vec<f64> {
     let mut s = x.to_vec();
@@ -45,18 +46,36 @@ pub fn area_metric_empirical(sim: &[f64], reference: &[f64]) -> f64 {
 /// The area between the empirical CDF of `sim` (non-empty) and the CDF of `reference`.
 pub fn area_metric(sim: &[f64], reference: &Distribution) -> f64 {
     let s = sorted(sim);
-    let n = s.len() as f64;
+    area_weighted(&s, &vec![1.0; s.len()], reference)
+}
+
+/// [`area_metric`] with a percentile-bootstrap interval (resampling the simulation's runs; the
+/// reference is taken as known). Sorts once; each resample costs `O(n)`.
+pub fn bootstrap_area_metric(sim: &[f64], reference: &Distribution, cfg: &Bootstrap) -> Estimate {
+    let s = sorted(sim);
+    let value = area_weighted(&s, &vec![1.0; s.len()], reference);
+    let ci = bootstrap_weighted(s.len(), 1, cfg, |w, out| out[0] = area_weighted(&s, w, reference));
+    Estimate::new(value, ci[0])
+}
+
+/// The area for the sample holding `sorted[i]` `w[i]` times. Between consecutive points the
+/// empirical CDF is the constant `level`; the left tail is level 0 and the right tail level 1,
+/// which the same piece formula covers.
+fn area_weighted(sorted: &[f64], w: &[f64], reference: &Distribution) -> f64 {
+    let total: f64 = w.iter().sum();
     let c = |x: f64| reference.cdf_integral(x);
+    let (first, last) = (sorted[0], sorted[sorted.len() - 1]);
     // left of the first point F_n = 0: int G; right of the last F_n = 1:
     // int_x^inf (1 - G) = mean - x + C(x)
-    let last = s[s.len() - 1];
-    let mut area = c(s[0]) + (reference.mean() - last + c(last));
-    for (k, pair) in s.windows(2).enumerate() {
+    let mut area = c(first) + (reference.mean() - last + c(last));
+    let mut cumulative = 0.0;
+    for (pair, &wk) in sorted.windows(2).zip(w) {
+        cumulative += wk;
         let (x1, x2) = (pair[0], pair[1]);
         if x2 == x1 {
             continue;
         }
-        let level = (k + 1) as f64 / n;
+        let level = cumulative / total;
         // G < level left of xm, G > level right of it
         let xm = reference.quantile(level).clamp(x1, x2);
         area += level * (xm - x1) - (c(xm) - c(x1)) + (c(x2) - c(xm)) - level * (x2 - xm);

@@ -19,7 +19,7 @@ pub mod sobol_indices;
 pub mod variance_split;
 pub mod vv20;
 
-pub use area_metric::{area_metric, area_metric_empirical};
+pub use area_metric::{area_metric, area_metric_empirical, bootstrap_area_metric};
 pub use bootstrap::{Bootstrap, Estimate, Interval};
 pub use correlation::{pearson, prcc, spearman};
 pub use describe::{Describe, describe};
