@@ -7,8 +7,8 @@ use std::time::Instant;
 use uq::model::analytic::Ishigami;
 use uq::stats::design::{latin_hypercube, saltelli, sobol};
 use uq::stats::{
-    Bootstrap, Distribution, Normal, SaltelliOutputs, area_metric, correlation_sensitivity,
-    describe::bootstrap_describe, sobol_bootstrap, variance_split_bootstrap,
+    Bootstrap, Distribution, Normal, SaltelliOutputs, area_metric, bootstrap_area_metric,
+    correlation_sensitivity, describe::bootstrap_describe, sobol_bootstrap, variance_split_bootstrap,
 };
 
 fn time<T>(what: &str, f: impl FnOnce() -> T) -> T {
