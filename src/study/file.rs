@@ -1,0 +1,323 @@
+//! The study file: TOML read with serde (`deny_unknown_fields`), then validated into a [`Study`].
+//!
+//! Every error is an [`InputError`] naming the file, the field, what is allowed and the line
+//! (from toml's spans), so `uq plan` can refuse a bad study before it writes anything.
+
+use super::inputs::{Dist, Input};
+use super::registry;
+use crate::error::{nearest, InputError};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The design of a study, as written in `[design]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    pub kind: DesignKind,
+    /// Parameter samples (Saltelli: the base sample size N, a power of two; runs = N (d + 2)).
+    #[serde(default)]
+    pub n: Option<u64>,
+    /// Grid: levels per varied input (an input given as `values` uses its own list instead).
+    #[serde(default)]
+    pub levels: Option<u64>,
+    /// Initial-placement replicates nested in each parameter sample.
+    #[serde(default = "one")]
+    pub replicates: u64,
+    /// `per-sample`: each (sample, replicate) has its own placement; `shared`: one for the study.
+    #[serde(default)]
+    pub placement: Placement,
+}
+
+fn one() -> u64 {
+    1
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DesignKind {
+    Mc,
+    Lhs,
+    Sobol,
+    Saltelli,
+    Grid,
+}
+
+impl DesignKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            DesignKind::Mc => "mc",
+            DesignKind::Lhs => "lhs",
+            DesignKind::Sobol => "sobol",
+            DesignKind::Saltelli => "saltelli",
+            DesignKind::Grid => "grid",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Placement {
+    #[default]
+    PerSample,
+    Shared,
+}
+
+/// What to do with a sample whose dynamic friction angle exceeds its static one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionPolicy {
+    /// Set dynamic = static (keeps every design's structure).
+    #[default]
+    Clamp,
+    /// Draw the pair again (plain Monte Carlo only: it changes the joint distribution, not a design).
+    Resample,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStudy {
+    name: String,
+    model: String,
+    #[serde(default)]
+    scene: Option<String>,
+    seed: u64,
+    design: DesignSpec,
+    #[serde(default)]
+    inputs: toml::Table,
+    #[serde(default)]
+    dynamic_exceeds_static: FrictionPolicy,
+    #[serde(default)]
+    validation: Option<toml::Value>,
+}
+
+/// A validated study.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// Where it was read from.
+    pub path: PathBuf,
+    /// Its text, byte for byte (frozen into the results folder; its sha256 is the study hash).
+    pub source: String,
+    pub name: String,
+    pub model: String,
+    /// The scene file, resolved against the study file's folder.
+    pub scene: Option<PathBuf>,
+    pub seed: u64,
+    pub design: DesignSpec,
+    /// Sorted by name.
+    pub inputs: Vec<Input>,
+    pub friction_policy: FrictionPolicy,
+    /// Kept as written; `uq summarize` interprets it.
+    pub validation: Option<toml::Value>,
+}
+
+impl Study {
+    /// Reads and validates a study file.
+    pub fn load(path: &Path) -> anyhow::Result<Study> {
+        let source = std::fs::read_to_string(path)
+            .map_err(|e| InputError::new("", format!("cannot read the study file: {e}")).in_file(path))?;
+        Ok(Study::parse(&source, path)?)
+    }
+
+    /// Parses and validates study text; `path` names the file in errors and anchors `scene`.
+    pub fn parse(source: &str, path: &Path) -> Result<Study, InputError> {
+        let with_line = |e: InputError| locate(e, source).in_file(path);
+        let raw: RawStudy = toml::from_str(source).map_err(|e| {
+            let line = e.span().map(|s| line_of_offset(source, s.start));
+            let what = e.message().trim().replace('\n', " ");
+            let message = match line {
+                Some(l) => format!("line {l}: {what}"),
+                None => what,
+            };
+            InputError::new("", format!("invalid study file: {message}")).in_file(path)
+        })?;
+        validate(raw, source, path).map_err(with_line)
+    }
+
+    /// The inputs drawn from a distribution (the design's dimensions), in order.
+    pub fn varied(&self) -> impl Iterator<Item = &Input> {
+        self.inputs.iter().filter(|i| !i.is_fixed())
+    }
+
+    pub fn input_names(&self) -> Vec<String> {
+        self.inputs.iter().map(|i| i.name.clone()).collect()
+    }
+}
+
+fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputError> {
+    if raw.name.is_empty()
+        || !raw.name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+        || raw.name.starts_with('.')
+    {
+        return Err(InputError::new(
+            "name",
+            format!("{:?} cannot name a results folder: use letters, digits, '-', '_', '.'", raw.name),
+        ));
+    }
+    let entry = registry::entry(&raw.model)?;
+    let scene = match (&raw.scene, entry.needs_scene) {
+        (Some(s), true) => {
+            let dir = path.parent().unwrap_or(Path::new("."));
+            let p = dir.join(s);
+            if !p.is_file() {
+                return Err(InputError::new(
+                    "scene",
+                    format!("scene file {} does not exist (a path relative to the study file)", p.display()),
+                ));
+            }
+            Some(p)
+        }
+        (None, true) => {
+            return Err(InputError::new("scene", format!("model {} needs a scene file", raw.model)));
+        }
+        (Some(_), false) => {
+            return Err(InputError::new("scene", format!("model {} takes no scene file", raw.model)));
+        }
+        (None, false) => None,
+    };
+    let model = (entry.build)(scene.as_deref()).map_err(|e| InputError::new("scene", format!("{e:#}")))?;
+    let known = model.input_names();
+
+    let mut inputs = Vec::new();
+    flatten_inputs(&raw.inputs, "", &mut inputs)?;
+    let inputs: Vec<Input> = inputs
+        .into_iter()
+        .map(|(name, dist)| {
+            if !known.contains(&name) {
+                let hint = match nearest(&name, known.iter().map(String::as_str)) {
+                    Some(n) => format!("; did you mean {n}?"),
+                    None => String::new(),
+                };
+                return Err(InputError::new(
+                    format!("inputs.{name}"),
+                    format!("model {} has no input {name}{hint} (its inputs: {})", raw.model, known.join(", ")),
+                ));
+            }
+            Input::new(&name, dist)
+        })
+        .collect::<Result<_, _>>()?;
+
+    let d = &raw.design;
+    let varied = inputs.iter().filter(|i| !i.is_fixed()).count();
+    let needs_n = d.kind != DesignKind::Grid;
+    match (needs_n, d.n) {
+        (true, None) => {
+            return Err(InputError::new("design.n", format!("a {} design needs n, the number of samples", d.kind.as_str())))
+        }
+        (true, Some(0)) => return Err(InputError::new("design.n", "n must be at least 1")),
+        (false, Some(_)) => {
+            return Err(InputError::new("design.n", "a grid takes levels (per input), not n"));
+        }
+        _ => {}
+    }
+    if d.kind == DesignKind::Saltelli {
+        let n = d.n.unwrap_or(0);
+        if !n.is_power_of_two() {
+            let below = 1u64 << (63 - n.leading_zeros());
+            return Err(InputError::new(
+                "design.n",
+                format!("a Saltelli design needs n a power of two (Sobol points balance only then); {n} is not: try {below} or {}", below * 2),
+            ));
+        }
+        if varied == 0 {
+            return Err(InputError::new("inputs", "a Saltelli design needs at least one input with a distribution"));
+        }
+    }
+    if d.levels.is_some() && d.kind != DesignKind::Grid {
+        return Err(InputError::new("design.levels", "levels belong to a grid design only"));
+    }
+    if d.kind == DesignKind::Grid {
+        let continuous = inputs.iter().any(|i| !matches!(i.dist, Dist::Fixed { .. } | Dist::Values { .. }));
+        match d.levels {
+            None if continuous => {
+                return Err(InputError::new("design.levels", "a grid over a continuous input needs levels >= 1"));
+            }
+            Some(0) => return Err(InputError::new("design.levels", "levels must be at least 1")),
+            _ => {}
+        }
+    }
+    if d.replicates == 0 {
+        return Err(InputError::new("design.replicates", "replicates must be at least 1"));
+    }
+    if d.replicates > 1 && d.placement == Placement::Shared {
+        return Err(InputError::new(
+            "design.replicates",
+            "replicates of one shared placement would be identical runs: use placement = \"per-sample\"",
+        ));
+    }
+    if raw.dynamic_exceeds_static == FrictionPolicy::Resample && d.kind != DesignKind::Mc {
+        return Err(InputError::new(
+            "dynamic_exceeds_static",
+            format!(
+                "\"resample\" keeps only plain Monte Carlo (kind = \"mc\") exact; a {} design would lose its structure: use \"clamp\"",
+                d.kind.as_str()
+            ),
+        ));
+    }
+    let _ = source;
+    Ok(Study {
+        path: path.to_path_buf(),
+        source: source.to_string(),
+        name: raw.name,
+        model: raw.model,
+        scene,
+        seed: raw.seed,
+        design: raw.design,
+        inputs,
+        friction_policy: raw.dynamic_exceeds_static,
+        validation: raw.validation,
+    })
+}
+
+/// Walks `[inputs]` into `(dotted name, distribution)` leaves: a number is fixed, a table with
+/// `dist` is a distribution, any other table is a group (`[inputs.pp]`).
+fn flatten_inputs(table: &toml::Table, prefix: &str, out: &mut Vec<(String, Dist)>) -> Result<(), InputError> {
+    for (key, value) in table {
+        let name = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
+        match value {
+            toml::Value::Float(x) => out.push((name, Dist::Fixed { value: *x })),
+            toml::Value::Integer(x) => out.push((name, Dist::Fixed { value: *x as f64 })),
+            toml::Value::Table(t) if t.contains_key("dist") => {
+                let dist: Dist = value.clone().try_into().map_err(|e: toml::de::Error| {
+                    InputError::new(format!("inputs.{name}"), e.message().trim().replace('\n', " "))
+                })?;
+                out.push((name, dist));
+            }
+            toml::Value::Table(t) => flatten_inputs(t, &name, out)?,
+            other => {
+                return Err(InputError::new(
+                    format!("inputs.{name}"),
+                    format!("expected a number or a table with `dist`, found a {}", other.type_str()),
+                ))
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(())
+}
+
+fn line_of_offset(source: &str, offset: usize) -> usize {
+    source[..offset.min(source.len())].matches('\n').count() + 1
+}
+
+/// Appends the line of the error's field (its deepest part present in the file) to the message.
+fn locate(mut e: InputError, source: &str) -> InputError {
+    if let Some(line) = line_of_field(source, &e.field) {
+        e.message = format!("{} (line {line})", e.message);
+    }
+    e
+}
+
+fn line_of_field(source: &str, field: &str) -> Option<usize> {
+    let doc = toml::de::DeTable::parse(source).ok()?;
+    let mut table = doc.get_ref();
+    let mut offset = None;
+    for key in field.split('.') {
+        let Some((k, v)) = table.iter().find(|(k, _)| k.get_ref().as_ref() == key) else { break };
+        offset = Some(k.span().start);
+        match v.get_ref().as_table() {
+            Some(t) => table = t,
+            None => break,
+        }
+    }
+    offset.map(|o| line_of_offset(source, o))
+}

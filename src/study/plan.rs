@@ -1,0 +1,203 @@
+//! The plan: a study's design points turned into runs with input values and seeds.
+//!
+//! Design points in [0,1)^d become input values through each distribution's quantile; the
+//! `dynamic <= static` rule is applied per contact type; every sample is repeated over its
+//! placement replicates; each run's seeds derive from the study seed and its index, so nothing
+//! depends on which worker runs what.
+
+use super::file::{FrictionPolicy, Placement, Study};
+use super::inputs::Dist;
+use super::sampling::{derive_seed, design_points, Marginal};
+use crate::error::InputError;
+use crate::model::Seeds;
+use rand::{RngExt, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// Seed streams: each use of the study seed draws from its own stream.
+const STREAM_DESIGN: u64 = 1;
+const STREAM_RUN: u64 = 2;
+const STREAM_PLACEMENT: u64 = 3;
+const STREAM_RESAMPLE: u64 = 4;
+
+/// How many times `resample` may redraw one sample before the study is declared infeasible.
+const MAX_RESAMPLE: usize = 10_000;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedRun {
+    pub run_id: u64,
+    pub block: String,
+    pub sample: u64,
+    pub replicate: u64,
+    pub seeds: Seeds,
+    /// One value per [`Plan::input_names`].
+    pub values: Vec<f64>,
+}
+
+/// What the plan reports about one input: its distribution and that distribution's own moments
+/// (a truncated normal's, not its parent's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InputNote {
+    pub name: String,
+    pub dist: Dist,
+    pub mean: f64,
+    pub sd: f64,
+    /// The smallest and largest planned values.
+    pub planned_min: f64,
+    pub planned_max: f64,
+}
+
+/// How many samples the `dynamic <= static` policy changed, per contact type.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrictionNote {
+    pub contact: String,
+    pub policy: FrictionPolicy,
+    pub samples: u64,
+    pub touched: u64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub input_names: Vec<String>,
+    pub n_samples: u64,
+    pub runs: Vec<PlannedRun>,
+    pub inputs: Vec<InputNote>,
+    pub friction: Vec<FrictionNote>,
+}
+
+/// The contact types whose static and dynamic friction angles are both inputs: `(prefix,
+/// static index, dynamic index)` into the study's inputs.
+fn friction_pairs(names: &[String]) -> Vec<(String, usize, usize)> {
+    names
+        .iter()
+        .enumerate()
+        .filter_map(|(i, n)| {
+            let prefix = n.strip_suffix("static_friction_deg")?;
+            let j = names.iter().position(|m| *m == format!("{prefix}dynamic_friction_deg"))?;
+            Some((prefix.trim_end_matches('.').to_string(), i, j))
+        })
+        .collect()
+}
+
+impl Plan {
+    pub fn new(study: &Study) -> Result<Plan, InputError> {
+        let names = study.input_names();
+        let varied: Vec<usize> = (0..names.len()).filter(|&i| !study.inputs[i].is_fixed()).collect();
+        let varied_names: Vec<String> = varied.iter().map(|&i| names[i].clone()).collect();
+        let marginals: Vec<Marginal> = study.inputs.iter().map(Marginal::new).collect();
+        let levels: Vec<usize> = varied
+            .iter()
+            .map(|&i| match &study.inputs[i].dist {
+                Dist::Values { values } => values.len(),
+                _ => study.design.levels.unwrap_or(1) as usize,
+            })
+            .collect();
+        let points = design_points(&study.design, &varied_names, &levels, derive_seed(study.seed, STREAM_DESIGN, 0));
+
+        let value_of = |i: usize, u: &[f64]| match varied.iter().position(|&v| v == i) {
+            Some(k) => marginals[i].quantile(u[k]),
+            None => marginals[i].quantile(0.5),
+        };
+        let pairs = friction_pairs(&names);
+        for (contact, s, d) in &pairs {
+            if study.inputs[*s].is_fixed() && study.inputs[*d].is_fixed() {
+                let (vs, vd) = (value_of(*s, &[]), value_of(*d, &[]));
+                if vd > vs {
+                    return Err(InputError::new(
+                        format!("inputs.{}", names[*d]),
+                        format!("fixed at {vd} above the static angle {vs} of {contact}: dynamic <= static is required"),
+                    ));
+                }
+            }
+        }
+        let mut touched = vec![0u64; pairs.len()];
+        let mut samples = Vec::with_capacity(points.len());
+        for p in &points {
+            let mut values: Vec<f64> = (0..names.len()).map(|i| value_of(i, &p.u)).collect();
+            for (k, (contact, s, d)) in pairs.iter().enumerate() {
+                if values[*d] <= values[*s] {
+                    continue;
+                }
+                touched[k] += 1;
+                match study.friction_policy {
+                    FrictionPolicy::Clamp => values[*d] = values[*s],
+                    FrictionPolicy::Resample => {
+                        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(derive_seed(
+                            study.seed,
+                            STREAM_RESAMPLE,
+                            p.sample * pairs.len() as u64 + k as u64,
+                        ));
+                        let mut tries = 0;
+                        while values[*d] > values[*s] {
+                            tries += 1;
+                            if tries > MAX_RESAMPLE {
+                                return Err(InputError::new(
+                                    "dynamic_exceeds_static",
+                                    format!("{contact}: no dynamic <= static pair in {MAX_RESAMPLE} draws; use \"clamp\""),
+                                ));
+                            }
+                            for &i in [s, d] {
+                                if !study.inputs[i].is_fixed() {
+                                    values[i] = marginals[i].quantile(rng.random::<f64>());
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            samples.push(values);
+        }
+
+        let reps = study.design.replicates;
+        let mut runs = Vec::with_capacity(points.len() * reps as usize);
+        for (p, values) in points.iter().zip(&samples) {
+            for r in 0..reps {
+                let run_id = runs.len() as u64;
+                let placement_index = match study.design.placement {
+                    Placement::Shared => 0,
+                    Placement::PerSample => p.sample * reps + r,
+                };
+                runs.push(PlannedRun {
+                    run_id,
+                    block: p.block.clone(),
+                    sample: p.sample,
+                    replicate: r,
+                    seeds: Seeds {
+                        run: derive_seed(study.seed, STREAM_RUN, run_id),
+                        placement: derive_seed(study.seed, STREAM_PLACEMENT, placement_index),
+                    },
+                    values: values.clone(),
+                });
+            }
+        }
+        let n_samples = points.iter().map(|p| p.sample + 1).max().unwrap_or(0);
+
+        let inputs = study
+            .inputs
+            .iter()
+            .enumerate()
+            .map(|(i, input)| {
+                let (mean, sd) = marginals[i].moments();
+                let column = samples.iter().map(|v| v[i]);
+                InputNote {
+                    name: input.name.clone(),
+                    dist: input.dist.clone(),
+                    mean,
+                    sd,
+                    planned_min: column.clone().fold(f64::INFINITY, f64::min),
+                    planned_max: column.fold(f64::NEG_INFINITY, f64::max),
+                }
+            })
+            .collect();
+        let friction = pairs
+            .iter()
+            .zip(&touched)
+            .map(|((contact, _, _), &t)| FrictionNote {
+                contact: contact.clone(),
+                policy: study.friction_policy,
+                samples: samples.len() as u64,
+                touched: t,
+            })
+            .collect();
+        Ok(Plan { input_names: names, n_samples, runs, inputs, friction })
+    }
+}
