@@ -1,10 +1,52 @@
-//! `uq plan` (not built yet).
+//! `uq plan STUDY.toml [--out DIR]`: freeze a study into a results folder.
 
+use crate::study::folder::{default_dir, write_plan, PlanOutcome};
+use crate::study::{Plan, Study};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// The study file (TOML).
+    pub study: PathBuf,
+    /// The results folder (default: results/<study name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("uq plan is not built yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let study = Study::load(&args.study)?;
+    let plan = Plan::new(&study).map_err(|e| e.in_file(&args.study))?;
+    let dir = args.out.unwrap_or_else(|| default_dir(&study));
+    match write_plan(&study, &plan, &dir)? {
+        PlanOutcome::AlreadyPlanned => {
+            println!("{} already holds this plan ({} runs): nothing to do", dir.display(), plan.runs.len());
+        }
+        PlanOutcome::Written => {
+            let varied: Vec<&str> = study.varied().map(|i| i.name.as_str()).collect();
+            println!(
+                "planned {} runs of {} ({} design, {} samples x {} replicates; varied: {}) into {}",
+                plan.runs.len(),
+                study.model,
+                study.design.kind.as_str(),
+                plan.n_samples,
+                study.design.replicates,
+                if varied.is_empty() { "none".to_string() } else { varied.join(", ") },
+                dir.display()
+            );
+            for note in plan.inputs.iter().filter(|n| !n.dist.is_fixed()) {
+                println!(
+                    "  {:<28} mean {:<12.6} sd {:<12.6} planned [{:.6}, {:.6}]",
+                    note.name, note.mean, note.sd, note.planned_min, note.planned_max
+                );
+            }
+            for f in &plan.friction {
+                println!(
+                    "  {}: dynamic > static in {} of {} samples ({:?})",
+                    f.contact, f.touched, f.samples, f.policy
+                );
+            }
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,10 +1,107 @@
-//! `uq run` (not built yet).
+//! `uq run DIR`: execute a plan's missing runs on a work pool (resumable, cooperative).
 
+use crate::runner::progress::ProgressMode;
+use crate::runner::{self, RunOptions};
+use crate::study::folder::default_dir;
+use crate::study::Study;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
 
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// The results folder (or the study file, meaning its default results folder).
+    pub dir: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long, short)]
+    pub jobs: Option<usize>,
+    /// Redo the runs recorded with a non-ok status (each once).
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// Start at most this many runs, then stop.
+    #[arg(long)]
+    pub max_runs: Option<u64>,
+    /// Stop a run after this many seconds and record it as `timeout`.
+    #[arg(long)]
+    pub run_timeout: Option<f64>,
+    /// Take over a claim whose worker sent no heartbeat for this many seconds.
+    #[arg(long, default_value_t = 60.0)]
+    pub stale_after: f64,
+    /// Write a part file at the latest after this many runs.
+    #[arg(long, default_value_t = 10_000)]
+    pub batch_rows: usize,
+    /// Do not wait for runs that other live workers hold.
+    #[arg(long)]
+    pub no_wait: bool,
+    /// Progress as JSON lines on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("uq run is not built yet")
+/// A study file names its default results folder, which must hold a plan of exactly this study.
+fn resolve(path: &Path) -> anyhow::Result<PathBuf> {
+    if !path.is_file() {
+        return Ok(path.to_path_buf());
+    }
+    let study = Study::load(path)?;
+    let dir = default_dir(&study);
+    let manifest = crate::study::folder::read_manifest(&dir)
+        .map_err(|_| anyhow::anyhow!("{} is not planned yet: run `uq plan {}` first", path.display(), path.display()))?;
+    if manifest.study_sha256 != crate::study::folder::sha256_hex(study.source.as_bytes()) {
+        return Err(crate::error::InputError::new(
+            "",
+            format!("the study changed since it was planned into {}; plan it into a new folder (--out)", dir.display()),
+        )
+        .in_file(path)
+        .into());
+    }
+    Ok(dir)
+}
+
+fn seconds(field: &str, s: f64) -> anyhow::Result<Duration> {
+    Duration::try_from_secs_f64(s)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| crate::error::InputError::new(field, format!("{s} is not a positive number of seconds")).into())
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let dir = resolve(&args.dir)?;
+    let mut opts = RunOptions::default();
+    if let Some(j) = args.jobs {
+        if j == 0 {
+            return Err(crate::error::InputError::new("--jobs", "must be at least 1").into());
+        }
+        opts.jobs = j;
+    }
+    opts.retry_failed = args.retry_failed;
+    opts.max_runs = args.max_runs;
+    opts.run_timeout = args.run_timeout.map(|s| seconds("--run-timeout", s)).transpose()?;
+    opts.stale_after = seconds("--stale-after", args.stale_after)?;
+    opts.batch_rows = args.batch_rows.max(1);
+    opts.wait_for_others = !args.no_wait;
+    opts.progress = if args.json {
+        ProgressMode::Json
+    } else if std::io::stderr().is_terminal() {
+        ProgressMode::Bar
+    } else {
+        ProgressMode::Quiet
+    };
+
+    // First Ctrl-C: stop claiming, let running runs stop and give them back, write what is done.
+    // Second: leave at once (claims of this dead pid are taken over by the next run).
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("stopping: finishing part files (Ctrl-C again to leave at once)");
+    })?;
+
+    let report = runner::run(&dir, &opts, &cancel)?;
+    Ok(if report.cancelled { ExitCode::from(130) } else { ExitCode::SUCCESS })
 }

@@ -1,10 +1,87 @@
-//! `uq status` (not built yet).
+//! `uq status DIR`: done / failed / claimed / pending runs of a results folder, also while
+//! workers on other machines are running.
 
+use crate::runner::claims::{read_all, unix_now, ClaimState, Claims, Worker};
+use crate::runner::parts::PartIndex;
+use crate::study::Results;
+use serde_json::json;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// The results folder.
+    pub dir: PathBuf,
+    /// A claim without a heartbeat for this many seconds is marked stale.
+    #[arg(long, default_value_t = 60.0)]
+    pub stale_after: f64,
+    /// One JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
 
-pub fn run(_args: Args) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("uq status is not built yet")
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let results = Results::open(&args.dir)?;
+    let mut index = PartIndex::default();
+    index.refresh(&results.runs_dir())?;
+    let claims = Claims::new(results.claims_dir(), Worker::this(), Duration::from_secs_f64(args.stale_after.max(0.0)));
+    let now = unix_now();
+    let mut running = Vec::new();
+    for c in read_all(&results.claims_dir())? {
+        let recorded = index.latest.get(&c.run_id).is_some_and(|r| r.attempt >= c.attempt);
+        if c.state == ClaimState::Running && !recorded {
+            running.push((claims.is_stale(&c), c));
+        }
+    }
+    running.sort_by_key(|(_, c)| c.run_id);
+    let total = results.runs.len() as u64;
+    let ok = index.n_ok();
+    let failed = index.n_failed();
+    let mut by_status: BTreeMap<String, u64> = BTreeMap::new();
+    for r in index.latest.values().filter(|r| !r.is_ok()) {
+        *by_status.entry(r.status.clone()).or_default() += 1;
+    }
+    let claimed = running.iter().filter(|(stale, _)| !stale).count() as u64;
+    let stale = running.len() as u64 - claimed;
+    let pending = total.saturating_sub(ok + failed + claimed);
+    let m = &results.manifest;
+
+    if args.json {
+        let claims: Vec<_> = running
+            .iter()
+            .map(|(stale, c)| {
+                json!({"run_id": c.run_id, "host": c.host, "pid": c.pid, "attempt": c.attempt,
+                       "since_s": now - c.started, "heartbeat_age_s": now - c.heartbeat, "stale": stale})
+            })
+            .collect();
+        let out = json!({"study": m.study, "model": m.model, "n_runs": total, "ok": ok, "failed": failed,
+                         "failed_by_status": by_status, "claimed": claimed, "stale": stale, "pending": pending,
+                         "claims": claims});
+        println!("{out}");
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("{} (model {}, {} design): {} runs", m.study, m.model, m.design.kind.as_str(), total);
+    println!("  ok       {ok:>8}");
+    let detail: Vec<String> = by_status.iter().map(|(s, n)| format!("{s} {n}")).collect();
+    println!("  failed   {failed:>8}{}", if detail.is_empty() { String::new() } else { format!("  ({})", detail.join(", ")) });
+    println!("  claimed  {claimed:>8}{}", if stale > 0 { format!("  (+ {stale} stale, to be taken over)") } else { String::new() });
+    println!("  pending  {pending:>8}  (stale claims count as pending)");
+    for (stale, c) in running.iter().take(20) {
+        println!(
+            "    run {:>7}  {}:{}  attempt {}  since {:.0} s  heartbeat {:.0} s ago{}",
+            c.run_id,
+            c.host,
+            c.pid,
+            c.attempt,
+            now - c.started,
+            now - c.heartbeat,
+            if *stale { "  STALE" } else { "" }
+        );
+    }
+    if running.len() > 20 {
+        println!("    ... and {} more claims", running.len() - 20);
+    }
+    Ok(ExitCode::SUCCESS)
 }
