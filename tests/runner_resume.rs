@@ -1,0 +1,95 @@
+//! A `uq run` killed (SIGKILL) or interrupted (SIGINT) in the middle of a study, then run again,
+//! ends with exactly the results of an uninterrupted run: every run recorded once, bit for bit
+//! the same numbers, whatever the worker count.
+
+mod runner_support;
+use runner_support::*;
+use std::time::Duration;
+
+/// 30 runs of 0.1 s each: long enough to stop a process in the middle, short enough for a test.
+const STUDY: &str = r#"
+name = "resume"
+model = "noop"
+seed = 7
+
+[design]
+kind = "lhs"
+n = 30
+
+[inputs]
+x1 = { dist = "uniform", min = -1.0, max = 1.0 }
+x2 = { dist = "normal", mean = 10.0, sd = 2.0 }
+delay_s = 0.1
+"#;
+
+fn planned(root: &std::path::Path, out: &str) -> std::path::PathBuf {
+    write(root, "resume.toml", STUDY);
+    uq_ok(root, &["plan", "resume.toml", "--out", out]);
+    root.join(out)
+}
+
+fn claim_states(results: &std::path::Path) -> Vec<String> {
+    std::fs::read_dir(results.join("claims"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| !p.file_name().unwrap().to_string_lossy().starts_with('.'))
+        .map(|p| {
+            let v: serde_json::Value = serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap();
+            v["state"].as_str().unwrap().to_string()
+        })
+        .collect()
+}
+
+#[test]
+fn sigkill_in_the_middle_then_resume_gives_the_uninterrupted_results() {
+    let root = scratch("resume-kill");
+    let reference = planned(&root, "ref");
+    uq_ok(&root, &["run", "ref", "--jobs", "2"]);
+    let expected = latest_rows(&reference);
+    assert_eq!(expected.len(), 30);
+
+    let a = planned(&root, "a");
+    let mut child = spawn(&root, &["run", "a", "--jobs", "2", "--batch-rows", "3"]);
+    wait_for_rows(&a, 6, Duration::from_secs(20));
+    child.kill().unwrap(); // SIGKILL: no chance to clean up
+    child.wait().unwrap();
+    let partial = all_rows(&a).len();
+    assert!(partial < 30, "the kill came too late to test anything ({partial} rows)");
+    assert!(claim_states(&a).iter().any(|s| s == "running"), "a killed worker leaves its claims behind");
+
+    // The dead worker's claims are taken over at once (same host, its pid is gone).
+    uq_ok(&root, &["run", "a", "--jobs", "1"]);
+    assert_each_run_once(&a);
+    assert_eq!(latest_rows(&a), expected);
+    assert!(claim_states(&a).iter().all(|s| s == "done"));
+
+    // Nothing is left to do: a third run writes nothing.
+    let n_parts = parts(&a).len();
+    uq_ok(&root, &["run", "a"]);
+    assert_eq!(parts(&a).len(), n_parts);
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_and_the_next_run_finishes_the_study() {
+    let root = scratch("resume-sigint");
+    let reference = planned(&root, "ref");
+    uq_ok(&root, &["run", "ref", "--jobs", "3"]);
+    let expected = latest_rows(&reference);
+
+    let b = planned(&root, "b");
+    let mut child = spawn(&root, &["run", "b", "--jobs", "2", "--batch-rows", "3"]);
+    wait_for_rows(&b, 4, Duration::from_secs(20));
+    signal(&child, "INT");
+    let status = wait_exit(&mut child, Duration::from_secs(10));
+    assert_eq!(status.code(), Some(130), "Ctrl-C exits with 130");
+    let partial = all_rows(&b).len();
+    assert!(partial < 30, "Ctrl-C came too late to test anything ({partial} rows)");
+    // Stopped runs were given back, finished ones written: no claim is left running.
+    let states = claim_states(&b);
+    assert!(states.iter().all(|s| s == "done" || s == "released"), "{states:?}");
+    assert_eq!(states.iter().filter(|s| *s == "done").count(), partial);
+
+    uq_ok(&root, &["run", "b", "--jobs", "2"]);
+    assert_each_run_once(&b);
+    assert_eq!(latest_rows(&b), expected);
+}

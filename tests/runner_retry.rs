@@ -1,0 +1,74 @@
+//! Failed runs are recorded with their reason and redone only with `--retry-failed`;
+//! `--run-timeout` and `--max-runs` bound what one `uq run` does.
+
+mod runner_support;
+use runner_support::*;
+
+const STUDY: &str = r#"
+name = "slow"
+model = "noop"
+seed = 3
+
+[design]
+kind = "mc"
+n = 4
+
+[inputs]
+x1 = { dist = "uniform", min = 0.0, max = 1.0 }
+delay_s = 0.4
+"#;
+
+fn statuses(results: &std::path::Path) -> Vec<(u64, u64, String)> {
+    all_rows(results)
+        .into_iter()
+        .map(|(id, attempt, row)| {
+            let status = row.split(' ').find_map(|kv| kv.strip_prefix("status=")).unwrap();
+            let status = status.trim_start_matches("String(").trim_end_matches(')').trim_matches('"').to_string();
+            (id, attempt, status)
+        })
+        .collect()
+}
+
+#[test]
+fn timeouts_are_recorded_and_retried_only_on_request() {
+    let root = scratch("retry");
+    write(&root, "slow.toml", STUDY);
+    uq_ok(&root, &["plan", "slow.toml", "--out", "r"]);
+    let r = root.join("r");
+
+    uq_ok(&root, &["run", "r", "--jobs", "2", "--run-timeout", "0.05"]);
+    let first = statuses(&r);
+    assert_eq!(first.len(), 4);
+    assert!(first.iter().all(|(_, a, s)| *a == 1 && s == "timeout"), "{first:?}");
+    let row = &all_rows(&r)[0].2;
+    assert!(row.contains("stopped before the delay was over"), "the reason is recorded: {row}");
+
+    // Without --retry-failed a failed run stays recorded as it is.
+    uq_ok(&root, &["run", "r", "--jobs", "2"]);
+    assert_eq!(statuses(&r).len(), 4);
+
+    uq_ok(&root, &["run", "r", "--jobs", "2", "--retry-failed"]);
+    let after = statuses(&r);
+    assert_eq!(after.len(), 8, "a retry adds rows, it never rewrites: {after:?}");
+    let latest = latest_rows(&r);
+    assert_eq!(latest.len(), 4);
+    assert!(latest.values().all(|row| row.contains("status=String(\"ok\")") && row.contains("attempt=UInt64(2)")));
+
+    // All ok now: nothing to retry.
+    uq_ok(&root, &["run", "r", "--retry-failed"]);
+    assert_eq!(statuses(&r).len(), 8);
+    assert_each_run_once(&r);
+}
+
+#[test]
+fn max_runs_bounds_one_invocation() {
+    let root = scratch("max-runs");
+    write(&root, "slow.toml", &STUDY.replace("delay_s = 0.4", "delay_s = 0.0"));
+    uq_ok(&root, &["plan", "slow.toml", "--out", "m"]);
+    let m = root.join("m");
+    uq_ok(&root, &["run", "m", "--jobs", "2", "--max-runs", "3"]);
+    assert_eq!(all_rows(&m).len(), 3);
+    uq_ok(&root, &["run", "m", "--jobs", "2"]);
+    assert_eq!(all_rows(&m).len(), 4);
+    assert_each_run_once(&m);
+}
