@@ -16,8 +16,8 @@ n = 20
 replicates = 2
 
 [inputs]
-x1 = { dist = "uniform", min = 0.0, max = 5.0 }
-x3 = { dist = "uniform", min = -5.0, max = 0.0 }
+x1 = { dist = "uniform", low = 0.0, high = 5.0 }
+x3 = { dist = "uniform", low = -5.0, high = 0.0 }
 delay_s = 0.05
 "#;
 
@@ -37,7 +37,7 @@ fn two_processes_do_each_run_exactly_once() {
     let both = root.join("both");
     assert_each_run_once(&both);
     assert_eq!(all_rows(&both).len(), 40);
-    assert_eq!(latest_rows(&both), latest_rows(&root.join("ref")));
+    assert_same_results(&both, &root.join("ref"));
     let workers = workers(&both);
     assert_eq!(workers.len(), 2, "both processes should have run something: {workers:?}");
 }

@@ -17,7 +17,7 @@ kind = "lhs"
 n = 30
 
 [inputs]
-x1 = { dist = "uniform", min = -1.0, max = 1.0 }
+x1 = { dist = "uniform", low = -1.0, high = 1.0 }
 x2 = { dist = "normal", mean = 10.0, sd = 2.0 }
 delay_s = 0.1
 "#;
@@ -45,8 +45,7 @@ fn sigkill_in_the_middle_then_resume_gives_the_uninterrupted_results() {
     let root = scratch("resume-kill");
     let reference = planned(&root, "ref");
     uq_ok(&root, &["run", "ref", "--jobs", "2"]);
-    let expected = latest_rows(&reference);
-    assert_eq!(expected.len(), 30);
+    assert_eq!(latest_rows(&reference).len(), 30);
 
     let a = planned(&root, "a");
     let mut child = spawn(&root, &["run", "a", "--jobs", "2", "--batch-rows", "3"]);
@@ -60,7 +59,7 @@ fn sigkill_in_the_middle_then_resume_gives_the_uninterrupted_results() {
     // The dead worker's claims are taken over at once (same host, its pid is gone).
     uq_ok(&root, &["run", "a", "--jobs", "1"]);
     assert_each_run_once(&a);
-    assert_eq!(latest_rows(&a), expected);
+    assert_same_results(&a, &reference);
     assert!(claim_states(&a).iter().all(|s| s == "done"));
 
     // Nothing is left to do: a third run writes nothing.
@@ -74,7 +73,6 @@ fn ctrl_c_stops_cleanly_and_the_next_run_finishes_the_study() {
     let root = scratch("resume-sigint");
     let reference = planned(&root, "ref");
     uq_ok(&root, &["run", "ref", "--jobs", "3"]);
-    let expected = latest_rows(&reference);
 
     let b = planned(&root, "b");
     let mut child = spawn(&root, &["run", "b", "--jobs", "2", "--batch-rows", "3"]);
@@ -91,5 +89,5 @@ fn ctrl_c_stops_cleanly_and_the_next_run_finishes_the_study() {
 
     uq_ok(&root, &["run", "b", "--jobs", "2"]);
     assert_each_run_once(&b);
-    assert_eq!(latest_rows(&b), expected);
+    assert_same_results(&b, &reference);
 }

@@ -14,7 +14,7 @@ kind = "mc"
 n = 4
 
 [inputs]
-x1 = { dist = "uniform", min = 0.0, max = 1.0 }
+x1 = { dist = "uniform", low = 0.0, high = 1.0 }
 delay_s = 0.4
 "#;
 
@@ -23,7 +23,7 @@ fn statuses(results: &std::path::Path) -> Vec<(u64, u64, String)> {
         .into_iter()
         .map(|(id, attempt, row)| {
             let status = row.split(' ').find_map(|kv| kv.strip_prefix("status=")).unwrap();
-            let status = status.trim_start_matches("String(").trim_end_matches(')').trim_matches('"').to_string();
+            let status = status.trim_matches('"').to_string();
             (id, attempt, status)
         })
         .collect()
@@ -52,7 +52,7 @@ fn timeouts_are_recorded_and_retried_only_on_request() {
     assert_eq!(after.len(), 8, "a retry adds rows, it never rewrites: {after:?}");
     let latest = latest_rows(&r);
     assert_eq!(latest.len(), 4);
-    assert!(latest.values().all(|row| row.contains("status=String(\"ok\")") && row.contains("attempt=UInt64(2)")));
+    assert!(latest.values().all(|row| row.contains("status=\"ok\"") && row.contains("attempt=2")));
 
     // All ok now: nothing to retry.
     uq_ok(&root, &["run", "r", "--retry-failed"]);

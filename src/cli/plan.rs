@@ -16,7 +16,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let study = Study::load(&args.study)?;
-    let plan = Plan::new(&study).map_err(|e| e.in_file(&args.study))?;
+    let plan = Plan::new(&study).map_err(|e| study.locate(e))?;
     let dir = args.out.unwrap_or_else(|| default_dir(&study));
     match write_plan(&study, &plan, &dir)? {
         PlanOutcome::AlreadyPlanned => {

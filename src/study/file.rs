@@ -23,7 +23,8 @@ pub struct DesignSpec {
     /// Initial-placement replicates nested in each parameter sample.
     #[serde(default = "one")]
     pub replicates: u64,
-    /// `per-sample`: each (sample, replicate) has its own placement; `shared`: one for the study.
+    /// `nested`: each (sample, replicate) has its own placement; `shared`: replicate r of every
+    /// sample uses placement r (with one replicate: one placement for the whole study).
     #[serde(default)]
     pub placement: Placement,
 }
@@ -55,10 +56,10 @@ impl DesignKind {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(rename_all = "snake_case")]
 pub enum Placement {
     #[default]
-    PerSample,
+    Nested,
     Shared,
 }
 
@@ -133,6 +134,11 @@ impl Study {
         validate(raw, source, path).map_err(with_line)
     }
 
+    /// Attributes an error found later (by the planner) to this file and its line.
+    pub fn locate(&self, e: InputError) -> InputError {
+        locate(e, &self.source).in_file(&self.path)
+    }
+
     /// The inputs drawn from a distribution (the design's dimensions), in order.
     pub fn varied(&self) -> impl Iterator<Item = &Input> {
         self.inputs.iter().filter(|i| !i.is_fixed())
@@ -197,7 +203,6 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
         .collect::<Result<_, _>>()?;
 
     let d = &raw.design;
-    let varied = inputs.iter().filter(|i| !i.is_fixed()).count();
     let needs_n = d.kind != DesignKind::Grid;
     match (needs_n, d.n) {
         (true, None) => {
@@ -208,19 +213,6 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
             return Err(InputError::new("design.n", "a grid takes levels (per input), not n"));
         }
         _ => {}
-    }
-    if d.kind == DesignKind::Saltelli {
-        let n = d.n.unwrap_or(0);
-        if !n.is_power_of_two() {
-            let below = 1u64 << (63 - n.leading_zeros());
-            return Err(InputError::new(
-                "design.n",
-                format!("a Saltelli design needs n a power of two (Sobol points balance only then); {n} is not: try {below} or {}", below * 2),
-            ));
-        }
-        if varied == 0 {
-            return Err(InputError::new("inputs", "a Saltelli design needs at least one input with a distribution"));
-        }
     }
     if d.levels.is_some() && d.kind != DesignKind::Grid {
         return Err(InputError::new("design.levels", "levels belong to a grid design only"));
@@ -238,12 +230,6 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     if d.replicates == 0 {
         return Err(InputError::new("design.replicates", "replicates must be at least 1"));
     }
-    if d.replicates > 1 && d.placement == Placement::Shared {
-        return Err(InputError::new(
-            "design.replicates",
-            "replicates of one shared placement would be identical runs: use placement = \"per-sample\"",
-        ));
-    }
     if raw.dynamic_exceeds_static == FrictionPolicy::Resample && d.kind != DesignKind::Mc {
         return Err(InputError::new(
             "dynamic_exceeds_static",
@@ -253,7 +239,6 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
             ),
         ));
     }
-    let _ = source;
     Ok(Study {
         path: path.to_path_buf(),
         source: source.to_string(),

@@ -4,6 +4,7 @@
 //! their dotted path (`pp.restitution`), the form a model's [`crate::model::Model::input_names`]
 //! uses. A leaf is a number (fixed) or a table with a `dist` key.
 
+use super::sampling::Marginal;
 use crate::error::InputError;
 use serde::{Deserialize, Serialize};
 
@@ -14,25 +15,26 @@ pub enum Dist {
     Fixed {
         value: f64,
     },
+    /// Uniform on `[low, high)`.
     Uniform {
-        min: f64,
-        max: f64,
+        low: f64,
+        high: f64,
     },
     Normal {
         mean: f64,
         sd: f64,
     },
-    /// A normal truncated to `mean +/- sigmas * sd`, to `[min, max]` and to the physical range,
+    /// A normal truncated to `mean +/- k sd`, to `[low, high]` and to the physical range,
     /// whichever are given (the intersection of all of them).
     TruncatedNormal {
         mean: f64,
         sd: f64,
         #[serde(default)]
-        sigmas: Option<f64>,
+        k: Option<f64>,
         #[serde(default)]
-        min: Option<f64>,
+        low: Option<f64>,
         #[serde(default)]
-        max: Option<f64>,
+        high: Option<f64>,
     },
     /// Equally likely listed values (a grid design takes exactly these as its levels).
     Values {
@@ -59,14 +61,15 @@ impl PhysicalRange {
     const ANY: PhysicalRange =
         PhysicalRange { lo: f64::NEG_INFINITY, lo_open: true, hi: f64::INFINITY, hi_open: true };
 
-    /// Restitution is in (0, 1]; a friction angle in degrees is in [0, 90); anything else is free.
+    /// Restitution is in (0, 1]; a friction angle in degrees is in [0, 90); a delay in seconds is
+    /// >= 0; anything else is free.
     pub fn of(name: &str) -> PhysicalRange {
         let leaf = name.rsplit('.').next().unwrap_or(name);
         if leaf == "restitution" {
             PhysicalRange { lo: 0.0, lo_open: true, hi: 1.0, hi_open: false }
         } else if leaf.ends_with("friction_deg") {
             PhysicalRange { lo: 0.0, lo_open: false, hi: 90.0, hi_open: true }
-        } else if leaf.ends_with("delay_s") {
+        } else if leaf == "delay_s" {
             PhysicalRange { lo: 0.0, lo_open: false, hi: f64::INFINITY, hi_open: true }
         } else {
             PhysicalRange::ANY
@@ -94,126 +97,55 @@ impl std::fmt::Display for PhysicalRange {
     }
 }
 
-/// One input of a study, validated.
+/// One input of a study, validated, with the distribution it is sampled from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Input {
     /// Dotted name, as the model knows it.
     pub name: String,
     pub dist: Dist,
     pub range: PhysicalRange,
+    pub marginal: Marginal,
 }
 
 impl Input {
-    /// Checks a distribution against the input's physical range. Errors name `inputs.<name>.<field>`.
+    /// Checks a distribution against the input's physical range (the distribution's own
+    /// parameters are checked by [`Marginal::new`]). Errors name `inputs.<name>.<field>`.
     pub fn new(name: &str, dist: Dist) -> Result<Input, InputError> {
         let range = PhysicalRange::of(name);
         let field = |f: &str| format!("inputs.{name}.{f}");
-        let finite = |f: &str, x: f64| {
-            if x.is_finite() { Ok(()) } else { Err(InputError::new(field(f), format!("{x} is not a finite number"))) }
-        };
         let in_range = |f: &str, x: f64| {
-            if range.contains(x) {
+            if range.contains(x) || !x.is_finite() {
                 Ok(())
             } else {
-                Err(InputError::new(
-                    field(f),
-                    format!("{x} is outside the physical range of {name}, {range}"),
-                ))
-            }
-        };
-        let positive_sd = |sd: f64| {
-            finite("sd", sd)?;
-            if sd > 0.0 {
-                Ok(())
-            } else {
-                Err(InputError::new(field("sd"), format!("sd = {sd}: a standard deviation must be > 0")))
+                Err(InputError::new(field(f), format!("{x} is outside the physical range of {name}, {range}")))
             }
         };
         match &dist {
-            Dist::Fixed { value } => {
-                finite("value", *value)?;
-                in_range("value", *value)?;
+            Dist::Fixed { value } => in_range("value", *value)?,
+            Dist::Uniform { low, high } => {
+                in_range("low", *low)?;
+                in_range("high", *high)?;
             }
-            Dist::Uniform { min, max } => {
-                finite("min", *min)?;
-                finite("max", *max)?;
-                if min >= max {
-                    return Err(InputError::new(field("max"), format!("max = {max} must be > min = {min}")));
-                }
-                in_range("min", *min)?;
-                in_range("max", *max)?;
-            }
-            Dist::Normal { mean, sd } => {
-                finite("mean", *mean)?;
-                positive_sd(*sd)?;
-                if range.is_bounded() {
-                    return Err(InputError::new(
-                        field("dist"),
-                        format!(
-                            "a normal is unbounded but {name} must lie in {range}; use dist = \"truncated_normal\""
-                        ),
-                    ));
-                }
-            }
-            Dist::TruncatedNormal { mean, sd, sigmas, min, max } => {
-                finite("mean", *mean)?;
-                positive_sd(*sd)?;
-                if let Some(k) = sigmas {
-                    if !(k.is_finite() && *k > 0.0) {
-                        return Err(InputError::new(field("sigmas"), format!("sigmas = {k} must be > 0")));
-                    }
-                }
-                let (lo, hi) = truncation_bounds(&range, *mean, *sd, *sigmas, *min, *max);
-                if !(lo < hi) {
-                    return Err(InputError::new(
-                        field("sigmas"),
-                        format!(
-                            "the truncation is empty: mean +/- sigmas*sd, [min, max] and the physical range {range} do not overlap (lower {lo}, upper {hi})"
-                        ),
-                    ));
-                }
+            Dist::Normal { .. } if range.is_bounded() => {
+                return Err(InputError::new(
+                    field("dist"),
+                    format!("a normal is unbounded but {name} must lie in {range}: use dist = \"truncated_normal\""),
+                ));
             }
             Dist::Values { values } => {
-                if values.is_empty() {
-                    return Err(InputError::new(field("values"), "the list of values is empty"));
-                }
                 for v in values {
-                    finite("values", *v)?;
                     in_range("values", *v)?;
                 }
             }
+            Dist::Normal { .. } | Dist::TruncatedNormal { .. } => {}
         }
-        Ok(Input { name: name.to_string(), dist, range })
+        let marginal = Marginal::new(&format!("inputs.{name}"), &dist, &range)?;
+        Ok(Input { name: name.to_string(), dist, range, marginal })
     }
 
     pub fn is_fixed(&self) -> bool {
         self.dist.is_fixed()
     }
-}
-
-/// The interval a truncated normal is restricted to: `mean +/- sigmas*sd`, `[min, max]` and the
-/// physical range, intersected.
-pub fn truncation_bounds(
-    range: &PhysicalRange,
-    mean: f64,
-    sd: f64,
-    sigmas: Option<f64>,
-    min: Option<f64>,
-    max: Option<f64>,
-) -> (f64, f64) {
-    let mut lo = range.lo;
-    let mut hi = range.hi;
-    if let Some(k) = sigmas {
-        lo = lo.max(mean - k * sd);
-        hi = hi.min(mean + k * sd);
-    }
-    if let Some(m) = min {
-        lo = lo.max(m);
-    }
-    if let Some(m) = max {
-        hi = hi.min(m);
-    }
-    (lo, hi)
 }
 
 #[cfg(test)]
@@ -229,12 +161,16 @@ mod tests {
     }
 
     #[test]
-    fn truncation_intersects_sigmas_and_physical_range() {
-        // pw.dynamic_friction_deg of table 1: 16.5 +/- 3 * 7.35 reaches below 0 degrees.
-        let r = PhysicalRange::of("pw.dynamic_friction_deg");
-        let (lo, hi) = truncation_bounds(&r, 16.5, 7.35, Some(3.0), None, None);
+    fn truncation_intersects_k_sd_and_the_physical_range() {
+        // pw.dynamic_friction_deg of table 1: 16.5 - 3 * 7.35 reaches below 0 degrees.
+        let i = Input::new(
+            "pw.dynamic_friction_deg",
+            Dist::TruncatedNormal { mean: 16.5, sd: 7.35, k: Some(3.0), low: None, high: None },
+        )
+        .unwrap();
+        let (lo, hi) = i.marginal.support();
         assert_eq!(lo, 0.0);
-        assert!((hi - 38.55).abs() < 1e-12);
+        assert!((hi - 38.55).abs() < 1e-12, "{hi}");
     }
 
     #[test]
@@ -245,7 +181,7 @@ mod tests {
         assert_eq!(e.field, "inputs.x1.sd");
         let e = Input::new(
             "pp.restitution",
-            Dist::TruncatedNormal { mean: 1.5, sd: 0.1, sigmas: Some(3.0), min: None, max: None },
+            Dist::TruncatedNormal { mean: 1.5, sd: 0.1, k: Some(3.0), low: None, high: None },
         )
         .unwrap_err();
         assert!(e.message.contains("empty"), "{}", e.message);

@@ -1,14 +1,13 @@
 //! `noop`: a model that does (almost) nothing, to measure the runner's own per-run cost and to
 //! test the runner end to end with a model whose answer is known exactly.
 //!
-//! Outputs `y = x1 + ... + x8` (absent inputs count 0) and `u`, the first uniform of a `Pcg64Mcg`
+//! Outputs `y = x1 + ... + x8` (absent inputs count 0) and `u`, the first uniform of the generator
 //! seeded with the run seed, so a result row proves which inputs and seed it was computed from.
 //! `delay_s` makes a run last that long (in slices, honouring the deadline and Ctrl-C), so tests
 //! can kill a worker in the middle of a run.
 
 use crate::model::{Model, RunContext, RunInputs, RunOutput, Status};
-use rand::RngExt;
-use rand::SeedableRng;
+use crate::stats::seed::{rng, uniform_open};
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
@@ -45,7 +44,7 @@ impl Model for Noop {
             }
         }
         let y: f64 = XS.iter().filter_map(|x| inputs.get(x)).sum();
-        let u: f64 = rand_pcg::Pcg64Mcg::seed_from_u64(inputs.seeds.run).random();
+        let u = uniform_open(&mut rng(inputs.seeds.run));
         RunOutput { status: Status::Ok, message: String::new(), outputs: vec![("y".into(), y), ("u".into(), u)] }
     }
 }

@@ -5,19 +5,16 @@
 //! placement replicates; each run's seeds derive from the study seed and its index, so nothing
 //! depends on which worker runs what.
 
-use super::file::{FrictionPolicy, Placement, Study};
+use super::file::{FrictionPolicy, Study};
 use super::inputs::Dist;
-use super::sampling::{derive_seed, design_points, Marginal};
+use super::sampling::{design_rows, placements};
 use crate::error::InputError;
 use crate::model::Seeds;
-use rand::{RngExt, SeedableRng};
+use crate::stats::seed::{derive_seed, rng, stream, uniform_open};
 use serde::{Deserialize, Serialize};
 
-/// Seed streams: each use of the study seed draws from its own stream.
-const STREAM_DESIGN: u64 = 1;
-const STREAM_RUN: u64 = 2;
-const STREAM_PLACEMENT: u64 = 3;
-const STREAM_RESAMPLE: u64 = 4;
+/// The seed stream of the `resample` policy's redraws (the others are in [`stream`]).
+const STREAM_RESAMPLE: u64 = 101;
 
 /// How many times `resample` may redraw one sample before the study is declared infeasible.
 const MAX_RESAMPLE: usize = 10_000;
@@ -83,15 +80,10 @@ impl Plan {
         let names = study.input_names();
         let varied: Vec<usize> = (0..names.len()).filter(|&i| !study.inputs[i].is_fixed()).collect();
         let varied_names: Vec<String> = varied.iter().map(|&i| names[i].clone()).collect();
-        let marginals: Vec<Marginal> = study.inputs.iter().map(Marginal::new).collect();
-        let levels: Vec<usize> = varied
-            .iter()
-            .map(|&i| match &study.inputs[i].dist {
-                Dist::Values { values } => values.len(),
-                _ => study.design.levels.unwrap_or(1) as usize,
-            })
-            .collect();
-        let points = design_points(&study.design, &varied_names, &levels, derive_seed(study.seed, STREAM_DESIGN, 0));
+        let marginals: Vec<_> = study.inputs.iter().map(|i| &i.marginal).collect();
+        let levels: Vec<usize> =
+            varied.iter().map(|&i| marginals[i].levels(study.design.levels.unwrap_or(1) as usize)).collect();
+        let points = design_rows(&study.design, &varied_names, &levels, derive_seed(study.seed, stream::DESIGN, 0))?;
 
         let value_of = |i: usize, u: &[f64]| match varied.iter().position(|&v| v == i) {
             Some(k) => marginals[i].quantile(u[k]),
@@ -121,7 +113,7 @@ impl Plan {
                 match study.friction_policy {
                     FrictionPolicy::Clamp => values[*d] = values[*s],
                     FrictionPolicy::Resample => {
-                        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(derive_seed(
+                        let mut rng = rng(derive_seed(
                             study.seed,
                             STREAM_RESAMPLE,
                             p.sample * pairs.len() as u64 + k as u64,
@@ -137,7 +129,7 @@ impl Plan {
                             }
                             for &i in [s, d] {
                                 if !study.inputs[i].is_fixed() {
-                                    values[i] = marginals[i].quantile(rng.random::<f64>());
+                                    values[i] = marginals[i].quantile(uniform_open(&mut rng));
                                 }
                             }
                         }
@@ -147,30 +139,28 @@ impl Plan {
             samples.push(values);
         }
 
-        let reps = study.design.replicates;
-        let mut runs = Vec::with_capacity(points.len() * reps as usize);
+        // Placements are keyed by sample, so the rows of one Saltelli sample (A, B, every AB)
+        // share theirs: their differences then carry no placement noise.
+        let n_samples = points.iter().map(|p| p.sample + 1).max().unwrap_or(0);
+        let reps = study.design.replicates as usize;
+        let by_sample = placements(n_samples as usize, reps, study.design.placement)?;
+        let mut runs = Vec::with_capacity(points.len() * reps);
         for (p, values) in points.iter().zip(&samples) {
-            for r in 0..reps {
+            for &(r, placement_index) in &by_sample[p.sample as usize] {
                 let run_id = runs.len() as u64;
-                let placement_index = match study.design.placement {
-                    Placement::Shared => 0,
-                    Placement::PerSample => p.sample * reps + r,
-                };
                 runs.push(PlannedRun {
                     run_id,
                     block: p.block.clone(),
                     sample: p.sample,
                     replicate: r,
                     seeds: Seeds {
-                        run: derive_seed(study.seed, STREAM_RUN, run_id),
-                        placement: derive_seed(study.seed, STREAM_PLACEMENT, placement_index),
+                        run: derive_seed(study.seed, stream::RUN, run_id),
+                        placement: derive_seed(study.seed, stream::PLACEMENT, placement_index),
                     },
                     values: values.clone(),
                 });
             }
         }
-        let n_samples = points.iter().map(|p| p.sample + 1).max().unwrap_or(0);
-
         let inputs = study
             .inputs
             .iter()

@@ -3,6 +3,7 @@
 
 use super::noop::Noop;
 use crate::error::{nearest, InputError};
+use crate::model::analytic::{Ishigami, SobolG};
 use crate::model::Model;
 use std::path::Path;
 
@@ -13,7 +14,31 @@ pub struct ModelEntry {
     pub build: fn(Option<&Path>) -> anyhow::Result<Box<dyn Model>>,
 }
 
+/// The Sobol G coefficients of the `sobol-g` model (Saltelli et al. 2008's six-input example):
+/// x3 matters most, x1 and x5 hardly at all.
+pub const SOBOL_G_COEFFICIENTS: [f64; 6] = [78.0, 12.0, 0.5, 2.0, 97.0, 33.0];
+
 pub const MODELS: &[ModelEntry] = &[
+    ModelEntry {
+        name: "ishigami",
+        needs_scene: false,
+        about: "Ishigami function y = sin x1 + a sin^2 x2 + b x3^4 sin x1 (a = 7, b = 0.1 unless given)",
+        build: |_| Ok(Box::new(Ishigami::default())),
+    },
+    ModelEntry {
+        name: "sobol-g",
+        needs_scene: false,
+        about: "Sobol G function of x1..x6 with a = 78, 12, 0.5, 2, 97, 33",
+        build: |_| Ok(Box::new(SobolG::new(SOBOL_G_COEFFICIENTS.to_vec())?)),
+    },
+    ModelEntry {
+        name: "repose-box",
+        needs_scene: true,
+        about: "the DEM repose box of the scene file: angle of repose",
+        build: |_| {
+            anyhow::bail!("the repose-box model is not in this build yet (it lands with the scene work, src/model/repose.rs)")
+        },
+    },
     ModelEntry {
         name: "noop",
         needs_scene: false,

@@ -1,136 +1,134 @@
-//! The one place the planner meets [`crate::stats`]: marginals sampled by inverse CDF, design
-//! points in [0,1)^d with their block labels, and seed derivation.
-//! PLACEHOLDER until the stats branch lands: replaced by thin calls into `crate::stats`.
+//! The one place the planner meets [`crate::stats`]: marginals sampled by inverse CDF and design
+//! points in (0,1)^d with their block labels. The statistics live there; this file only maps a
+//! study's words onto them.
 
-use super::file::{DesignKind, DesignSpec};
-use super::inputs::{truncation_bounds, Dist, Input};
-use rand::{RngExt, SeedableRng};
-use statrs::distribution::{Continuous, ContinuousCDF, Normal};
+use super::file::{DesignKind, DesignSpec, Placement};
+use super::inputs::{Dist, PhysicalRange};
+use crate::error::InputError;
+use crate::stats::design::{grid, latin_hypercube, monte_carlo, replicate, saltelli, sobol, Block, Sharing};
+use crate::stats::{Distribution, Fixed, Normal, TruncatedNormal, Uniform};
 
 /// An input's distribution, sampled by its inverse CDF so a design keeps its stratification.
-pub struct Marginal {
-    dist: Dist,
-    lo: f64,
-    hi: f64,
+#[derive(Debug, Clone, PartialEq)]
+pub enum Marginal {
+    Continuous(Distribution),
+    /// Equally likely values: `u` in `[i/L, (i+1)/L)` picks value `i`.
+    Values(Vec<f64>),
 }
 
 impl Marginal {
-    pub fn new(input: &Input) -> Marginal {
-        let (lo, hi) = match &input.dist {
-            Dist::TruncatedNormal { mean, sd, sigmas, min, max } => {
-                truncation_bounds(&input.range, *mean, *sd, *sigmas, *min, *max)
+    /// Builds (and so checks) the distribution; `field` is `inputs.<name>`.
+    pub fn new(field: &str, dist: &Dist, range: &PhysicalRange) -> Result<Marginal, InputError> {
+        Ok(Marginal::Continuous(match *dist {
+            Dist::Fixed { value } => Fixed::new(field, value)?.into(),
+            Dist::Uniform { low, high } => Uniform::new(field, low, high)?.into(),
+            Dist::Normal { mean, sd } => Normal::new(field, mean, sd)?.into(),
+            Dist::TruncatedNormal { mean, sd, k, low, high } => {
+                let lo = low.map_or(range.lo, |l| l.max(range.lo));
+                let hi = high.map_or(range.hi, |h| h.min(range.hi));
+                TruncatedNormal::new(field, mean, sd, k.unwrap_or(f64::INFINITY), (lo, hi))?.into()
             }
-            _ => (f64::NEG_INFINITY, f64::INFINITY),
-        };
-        Marginal { dist: input.dist.clone(), lo, hi }
+            Dist::Values { ref values } => {
+                if values.is_empty() {
+                    return Err(InputError::new(format!("{field}.values"), "the list of values is empty"));
+                }
+                if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+                    return Err(InputError::new(format!("{field}.values"), format!("{v} is not a finite number")));
+                }
+                return Ok(Marginal::Values(values.clone()));
+            }
+        }))
     }
 
     pub fn quantile(&self, u: f64) -> f64 {
-        match &self.dist {
-            Dist::Fixed { value } => *value,
-            Dist::Uniform { min, max } => min + u * (max - min),
-            Dist::Normal { mean, sd } => Normal::new(*mean, *sd).unwrap().inverse_cdf(u),
-            Dist::TruncatedNormal { mean, sd, .. } => {
-                let n = Normal::new(*mean, *sd).unwrap();
-                let (a, b) = (n.cdf(self.lo), n.cdf(self.hi));
-                n.inverse_cdf(a + u * (b - a)).clamp(self.lo, self.hi)
-            }
-            Dist::Values { values } => values[((u * values.len() as f64) as usize).min(values.len() - 1)],
+        match self {
+            Marginal::Continuous(d) => d.quantile(u),
+            Marginal::Values(v) => v[((u * v.len() as f64) as usize).min(v.len() - 1)],
         }
     }
 
-    /// The distribution's own mean and sd (for a truncated normal, not the parent's).
+    /// The distribution's own mean and sd (for a truncated normal, not its parent's).
     pub fn moments(&self) -> (f64, f64) {
-        match &self.dist {
-            Dist::Fixed { value } => (*value, 0.0),
-            Dist::Uniform { min, max } => ((min + max) / 2.0, (max - min) / 12f64.sqrt()),
-            Dist::Normal { mean, sd } => (*mean, *sd),
-            Dist::TruncatedNormal { mean, sd, .. } => {
-                let s = Normal::standard();
-                let (a, b) = ((self.lo - mean) / sd, (self.hi - mean) / sd);
-                let z = s.cdf(b) - s.cdf(a);
-                let pa = if a.is_finite() { s.pdf(a) } else { 0.0 };
-                let pb = if b.is_finite() { s.pdf(b) } else { 0.0 };
-                let aa = if a.is_finite() { a * pa } else { 0.0 };
-                let bb = if b.is_finite() { b * pb } else { 0.0 };
-                let m = mean + sd * (pa - pb) / z;
-                let v = sd * sd * (1.0 + (aa - bb) / z - ((pa - pb) / z).powi(2));
-                (m, v.sqrt())
+        match self {
+            Marginal::Continuous(d) => (d.mean(), d.sd()),
+            Marginal::Values(v) => {
+                let n = v.len() as f64;
+                let m = v.iter().sum::<f64>() / n;
+                (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
             }
-            Dist::Values { values } => {
-                let n = values.len() as f64;
-                let m = values.iter().sum::<f64>() / n;
-                (m, (values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n).sqrt())
-            }
+        }
+    }
+
+    pub fn support(&self) -> (f64, f64) {
+        match self {
+            Marginal::Continuous(d) => d.support(),
+            Marginal::Values(v) => v.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(*x), b.max(*x))),
+        }
+    }
+
+    /// Grid levels: a list's own length, else the design's `levels`.
+    pub fn levels(&self, design_levels: usize) -> usize {
+        match self {
+            Marginal::Values(v) => v.len(),
+            Marginal::Continuous(_) => design_levels,
         }
     }
 }
 
-/// One point of a design: its block label, its sample index and its coordinates in [0,1)^d.
-pub struct DesignPoint {
+/// One row of a parameter design: its block label, its sample index and its point in (0,1)^d.
+pub struct DesignRow {
     pub block: String,
     pub sample: u64,
     pub u: Vec<f64>,
 }
 
-/// The points of a design over `names` (the varied inputs, in order); `levels[j]` is input j's
-/// level count on a grid.
-pub fn design_points(spec: &DesignSpec, names: &[String], levels: &[usize], seed: u64) -> Vec<DesignPoint> {
+/// The rows of a design over the varied inputs `names` (`levels[j]`: input j's grid levels).
+/// Saltelli rows are labelled `A`, `B`, `AB:<input>`, grouped by sample.
+pub fn design_rows(spec: &DesignSpec, names: &[String], levels: &[usize], seed: u64) -> Result<Vec<DesignRow>, InputError> {
     let d = names.len();
     let n = spec.n.unwrap_or(1) as usize;
-    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
-    let block = spec.kind.as_str().to_string();
-    let mut uniform = |k: usize| -> Vec<Vec<f64>> { (0..k).map(|_| (0..d).map(|_| rng.random::<f64>()).collect()).collect() };
-    match spec.kind {
-        DesignKind::Mc | DesignKind::Lhs | DesignKind::Sobol => uniform(n)
-            .into_iter()
-            .enumerate()
-            .map(|(i, u)| DesignPoint { block: block.clone(), sample: i as u64, u })
-            .collect(),
-        DesignKind::Grid => {
-            let total: usize = levels.iter().product();
-            (0..total)
-                .map(|i| {
-                    let mut rest = i;
-                    let u = levels
-                        .iter()
-                        .map(|&k| {
-                            let j = rest % k;
-                            rest /= k;
-                            (j as f64 + 0.5) / k as f64
-                        })
-                        .collect();
-                    DesignPoint { block: block.clone(), sample: i as u64, u }
+    let plain = |block: &str, points: crate::stats::Points| -> Vec<DesignRow> {
+        (0..points.n())
+            .map(|i| DesignRow { block: block.to_string(), sample: i as u64, u: points.row(i).to_vec() })
+            .collect()
+    };
+    // A design with no varied input is one point (the fixed values) repeated n times.
+    if d == 0 && spec.kind != DesignKind::Saltelli {
+        return Ok((0..n).map(|i| DesignRow { block: spec.kind.as_str().into(), sample: i as u64, u: vec![] }).collect());
+    }
+    Ok(match spec.kind {
+        DesignKind::Mc => plain("mc", monte_carlo(n, d, seed)),
+        DesignKind::Lhs => plain("lhs", latin_hypercube(n, d, seed)),
+        DesignKind::Sobol => plain("sobol", sobol(n, d, seed)?),
+        DesignKind::Grid => plain("grid", grid(levels)?),
+        DesignKind::Saltelli => {
+            let s = saltelli(n, d, seed)?;
+            s.labels
+                .iter()
+                .enumerate()
+                .map(|(i, l)| DesignRow {
+                    block: match l.block {
+                        Block::A => "A".into(),
+                        Block::B => "B".into(),
+                        Block::AB(j) => format!("AB:{}", names[j]),
+                    },
+                    sample: l.sample as u64,
+                    u: s.points.row(i).to_vec(),
                 })
                 .collect()
         }
-        DesignKind::Saltelli => {
-            let a = uniform(n);
-            let b = uniform(n);
-            let mut out = Vec::with_capacity(n * (d + 2));
-            for i in 0..n {
-                out.push(DesignPoint { block: "A".into(), sample: i as u64, u: a[i].clone() });
-                out.push(DesignPoint { block: "B".into(), sample: i as u64, u: b[i].clone() });
-                for j in 0..d {
-                    let mut ab = a[i].clone();
-                    ab[j] = b[i][j];
-                    out.push(DesignPoint { block: format!("AB:{}", names[j]), sample: i as u64, u: ab });
-                }
-            }
-            out
-        }
-    }
+    })
 }
 
-/// A seed for stream `stream`, item `index`, derived from the study seed (splitmix64 mixing).
-pub fn derive_seed(study_seed: u64, stream: u64, index: u64) -> u64 {
-    let mut z = study_seed
-        .wrapping_add(stream.wrapping_mul(0x9E37_79B9_7F4A_7C15))
-        .wrapping_add(index.wrapping_mul(0xD1B5_4A32_D192_ED03));
-    for _ in 0..2 {
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
+/// For each of `n_samples` parameter samples, its `(replicate, placement index)` pairs.
+pub fn placements(n_samples: usize, replicates: usize, placement: Placement) -> Result<Vec<Vec<(u64, u64)>>, InputError> {
+    let sharing = match placement {
+        Placement::Nested => Sharing::Nested,
+        Placement::Shared => Sharing::Shared,
+    };
+    let mut out = vec![Vec::with_capacity(replicates); n_samples];
+    for r in replicate(n_samples, replicates, sharing)? {
+        out[r.param].push((r.replicate as u64, r.placement as u64));
     }
-    z
+    Ok(out)
 }

@@ -80,12 +80,33 @@ pub fn all_rows(results: &Path) -> Vec<(u64, u64, String)> {
                 .columns()
                 .iter()
                 .filter(|c| !matches!(c.name().as_str(), "wall_s" | "worker"))
-                .map(|c| format!("{}={:?}", c.name(), c.get(i).unwrap()))
+                .map(|c| format!("{}={}", c.name(), canonical(c.get(i).unwrap())))
                 .collect();
             out.push((ids[i], attempts[i], row.join(" ")));
         }
     }
     out
+}
+
+/// A value as text, exact (floats by their bits) and independent of how polars holds it.
+fn canonical(v: AnyValue) -> String {
+    match v {
+        AnyValue::String(s) => format!("{s:?}"),
+        AnyValue::StringOwned(s) => format!("{:?}", s.as_str()),
+        AnyValue::Float64(x) => format!("{x:?}#{:x}", x.to_bits()),
+        AnyValue::UInt64(x) => x.to_string(),
+        other => format!("{other:?}"),
+    }
+}
+
+/// Asserts two results folders hold the same runs with the same values (wall time and worker
+/// aside), naming the first run that differs.
+pub fn assert_same_results(a: &Path, b: &Path) {
+    let (ra, rb) = (latest_rows(a), latest_rows(b));
+    assert_eq!(ra.len(), rb.len(), "{} vs {} runs", ra.len(), rb.len());
+    for (id, row) in &ra {
+        assert_eq!(Some(row), rb.get(id), "run {id} differs");
+    }
 }
 
 /// For each run, the row of its highest attempt (what a reader of the results uses).
