@@ -1,0 +1,189 @@
+//! A study's inputs: each fixed or drawn from a distribution, checked against its physical range.
+//!
+//! Inputs are written as a tree in the study file (`[inputs.pp] restitution = {...}`) and named by
+//! their dotted path (`pp.restitution`), the form a model's [`crate::model::Model::input_names`]
+//! uses. A leaf is a number (fixed) or a table with a `dist` key.
+
+use super::sampling::Marginal;
+use crate::error::InputError;
+use serde::{Deserialize, Serialize};
+
+/// How one input is given in the study file.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "dist", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Dist {
+    Fixed {
+        value: f64,
+    },
+    /// Uniform on `[low, high)`.
+    Uniform {
+        low: f64,
+        high: f64,
+    },
+    Normal {
+        mean: f64,
+        sd: f64,
+    },
+    /// A normal truncated to `mean +/- k sd`, to `[low, high]` and to the physical range,
+    /// whichever are given (the intersection of all of them).
+    TruncatedNormal {
+        mean: f64,
+        sd: f64,
+        #[serde(default)]
+        k: Option<f64>,
+        #[serde(default)]
+        low: Option<f64>,
+        #[serde(default)]
+        high: Option<f64>,
+    },
+    /// Equally likely listed values (a grid design takes exactly these as its levels).
+    Values {
+        values: Vec<f64>,
+    },
+}
+
+impl Dist {
+    pub fn is_fixed(&self) -> bool {
+        matches!(self, Dist::Fixed { .. })
+    }
+}
+
+/// The physically allowed values of an input, known from its name.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhysicalRange {
+    pub lo: f64,
+    pub lo_open: bool,
+    pub hi: f64,
+    pub hi_open: bool,
+}
+
+impl PhysicalRange {
+    const ANY: PhysicalRange =
+        PhysicalRange { lo: f64::NEG_INFINITY, lo_open: true, hi: f64::INFINITY, hi_open: true };
+
+    /// Restitution is in (0, 1]; a friction angle in degrees is in [0, 90); a delay in seconds is
+    /// >= 0; anything else is free.
+    pub fn of(name: &str) -> PhysicalRange {
+        let leaf = name.rsplit('.').next().unwrap_or(name);
+        if leaf == "restitution" {
+            PhysicalRange { lo: 0.0, lo_open: true, hi: 1.0, hi_open: false }
+        } else if leaf.ends_with("friction_deg") {
+            PhysicalRange { lo: 0.0, lo_open: false, hi: 90.0, hi_open: true }
+        } else if leaf == "delay_s" {
+            PhysicalRange { lo: 0.0, lo_open: false, hi: f64::INFINITY, hi_open: true }
+        } else {
+            PhysicalRange::ANY
+        }
+    }
+
+    pub fn is_bounded(&self) -> bool {
+        self.lo.is_finite() || self.hi.is_finite()
+    }
+
+    pub fn contains(&self, x: f64) -> bool {
+        let above = if self.lo_open { x > self.lo } else { x >= self.lo };
+        let below = if self.hi_open { x < self.hi } else { x <= self.hi };
+        above && below
+    }
+}
+
+impl std::fmt::Display for PhysicalRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let open = if self.lo_open { '(' } else { '[' };
+        let close = if self.hi_open { ')' } else { ']' };
+        let lo = if self.lo.is_finite() { self.lo.to_string() } else { "-inf".into() };
+        let hi = if self.hi.is_finite() { self.hi.to_string() } else { "inf".into() };
+        write!(f, "{open}{lo}, {hi}{close}")
+    }
+}
+
+/// One input of a study, validated, with the distribution it is sampled from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    /// Dotted name, as the model knows it.
+    pub name: String,
+    pub dist: Dist,
+    pub range: PhysicalRange,
+    pub marginal: Marginal,
+}
+
+impl Input {
+    /// Checks a distribution against the input's physical range (the distribution's own
+    /// parameters are checked by [`Marginal::new`]). Errors name `inputs.<name>.<field>`.
+    pub fn new(name: &str, dist: Dist) -> Result<Input, InputError> {
+        let range = PhysicalRange::of(name);
+        let field = |f: &str| format!("inputs.{name}.{f}");
+        let in_range = |f: &str, x: f64| {
+            if range.contains(x) || !x.is_finite() {
+                Ok(())
+            } else {
+                Err(InputError::new(field(f), format!("{x} is outside the physical range of {name}, {range}")))
+            }
+        };
+        match &dist {
+            Dist::Fixed { value } => in_range("value", *value)?,
+            Dist::Uniform { low, high } => {
+                in_range("low", *low)?;
+                in_range("high", *high)?;
+            }
+            Dist::Normal { .. } if range.is_bounded() => {
+                return Err(InputError::new(
+                    field("dist"),
+                    format!("a normal is unbounded but {name} must lie in {range}: use dist = \"truncated_normal\""),
+                ));
+            }
+            Dist::Values { values } => {
+                for v in values {
+                    in_range("values", *v)?;
+                }
+            }
+            Dist::Normal { .. } | Dist::TruncatedNormal { .. } => {}
+        }
+        let marginal = Marginal::new(&format!("inputs.{name}"), &dist, &range)?;
+        Ok(Input { name: name.to_string(), dist, range, marginal })
+    }
+
+    pub fn is_fixed(&self) -> bool {
+        self.dist.is_fixed()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_follow_the_name() {
+        assert!(PhysicalRange::of("pp.restitution").contains(1.0));
+        assert!(!PhysicalRange::of("pp.restitution").contains(0.0));
+        assert!(!PhysicalRange::of("pw.static_friction_deg").contains(90.0));
+        assert!(PhysicalRange::of("x1").contains(-1e300));
+    }
+
+    #[test]
+    fn truncation_intersects_k_sd_and_the_physical_range() {
+        // pw.dynamic_friction_deg of table 1: 16.5 - 3 * 7.35 reaches below 0 degrees.
+        let i = Input::new(
+            "pw.dynamic_friction_deg",
+            Dist::TruncatedNormal { mean: 16.5, sd: 7.35, k: Some(3.0), low: None, high: None },
+        )
+        .unwrap();
+        let (lo, hi) = i.marginal.support();
+        assert_eq!(lo, 0.0);
+        assert!((hi - 38.55).abs() < 1e-12, "{hi}");
+    }
+
+    #[test]
+    fn bad_distributions_are_refused_with_their_field() {
+        let e = Input::new("pp.restitution", Dist::Fixed { value: 1.2 }).unwrap_err();
+        assert_eq!(e.field, "inputs.pp.restitution.value");
+        let e = Input::new("x1", Dist::Normal { mean: 0.0, sd: -1.0 }).unwrap_err();
+        assert_eq!(e.field, "inputs.x1.sd");
+        let e = Input::new(
+            "pp.restitution",
+            Dist::TruncatedNormal { mean: 1.5, sd: 0.1, k: Some(3.0), low: None, high: None },
+        )
+        .unwrap_err();
+        assert!(e.message.contains("empty"), "{}", e.message);
+    }
+}
