@@ -1,4 +1,11 @@
 //! Figures as self-contained SVG: no fonts, no system libraries, text a browser renders.
-//! [`svg`] is the drawing surface; charts (axes, histograms, CDFs, scatters, tornados) build on it.
+//! [`svg`] is the drawing surface; [`chart`] lays out axes and legends on it; each figure kind
+//! (histogram, CDF, input scatters, tornado, line plot) is one file that draws into a chart.
 
+pub mod cdf;
+pub mod chart;
+pub mod histogram;
+pub mod lines;
+pub mod scatter;
 pub mod svg;
+pub mod tornado;

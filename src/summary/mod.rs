@@ -1,2 +1,6 @@
 //! Summaries (`uq summarize`): distribution, validation and sensitivity tables, reports, figures.
-//! Owned by the summary work (issue 4).
+
+pub mod read;
+pub mod spec;
+
+pub use spec::{parse_validation, ValidationSpec};

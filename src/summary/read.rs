@@ -1,0 +1,226 @@
+//! Reading a results folder as `docs/results-format.md` fixes it: the frozen study, the plan and
+//! the finished runs — for each `run_id` the row with the highest `attempt` — in `run_id` order,
+//! so the order of part files and of rows inside them cannot change a summary.
+
+use anyhow::{Context, Result, bail};
+use polars::prelude::{Column, DataFrame, DataType, ParquetReader, SerReader};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+/// The plan's own columns; every other plan column is an input.
+pub const PLAN_COLUMNS: [&str; 6] = ["run_id", "block", "sample", "replicate", "seed_run", "seed_placement"];
+/// The columns a run adds besides its outputs.
+pub const RUN_COLUMNS: [&str; 6] = ["status", "message", "wall_s", "worker", "code_version", "attempt"];
+
+/// One planned run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannedRun {
+    pub run_id: u64,
+    pub block: String,
+    pub sample: u64,
+    pub replicate: u64,
+    pub seed_placement: u64,
+    /// In the order of [`Results::inputs`].
+    pub inputs: Vec<f64>,
+}
+
+/// One finished run (its latest attempt).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FinishedRun {
+    pub run_id: u64,
+    pub status: String,
+    pub message: String,
+    pub wall_s: f64,
+    pub attempt: u64,
+    /// In the order of [`Results::outputs`]; NaN where the run has no value.
+    pub outputs: Vec<f64>,
+}
+
+impl FinishedRun {
+    pub fn ok(&self) -> bool {
+        self.status == "ok"
+    }
+}
+
+/// A results folder, read.
+#[derive(Debug, Clone)]
+pub struct Results {
+    pub dir: PathBuf,
+    /// The study's name (from the manifest, else the folder's name).
+    pub name: String,
+    /// `study.toml` as planned.
+    pub study: toml::Table,
+    pub study_file: PathBuf,
+    pub manifest: serde_json::Value,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+    /// Every planned run, by `run_id`.
+    pub plan: Vec<PlannedRun>,
+    /// The finished runs by `run_id` (a subset of the plan's ids).
+    pub finished: BTreeMap<u64, FinishedRun>,
+}
+
+impl Results {
+    /// Reads `dir`. A missing or unreadable folder or plan is an error; no part files is a study
+    /// not run yet, which summarizes to counts only.
+    pub fn read(dir: &Path) -> Result<Results> {
+        let study_file = dir.join("study.toml");
+        let text = std::fs::read_to_string(&study_file)
+            .with_context(|| format!("{}: not a results folder (run `uq plan` first)", study_file.display()))?;
+        let study: toml::Table = toml::from_str(&text).with_context(|| format!("{}: not valid TOML", study_file.display()))?;
+        let manifest_file = dir.join("manifest.json");
+        let manifest: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(&manifest_file).with_context(|| format!("reading {}", manifest_file.display()))?,
+        )
+        .with_context(|| format!("{}: not valid JSON", manifest_file.display()))?;
+        let name = manifest
+            .get("study")
+            .or_else(|| manifest.get("name"))
+            .and_then(|v| v.as_str())
+            .map(str::to_string)
+            .or_else(|| study.get("name").and_then(|v| v.as_str()).map(str::to_string))
+            .unwrap_or_else(|| dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default());
+
+        let plan_df = read_parquet(&dir.join("plan.parquet"))?;
+        let inputs: Vec<String> = plan_df
+            .get_column_names()
+            .into_iter()
+            .map(|n| n.to_string())
+            .filter(|n| !PLAN_COLUMNS.contains(&n.as_str()))
+            .collect();
+        let plan = planned_runs(&plan_df, &inputs).with_context(|| format!("reading {}", dir.join("plan.parquet").display()))?;
+
+        let parts = part_files(&dir.join("runs"))?;
+        let frames: Vec<(PathBuf, DataFrame)> =
+            parts.into_iter().map(|p| read_parquet(&p).map(|df| (p, df))).collect::<Result<_>>()?;
+        let outputs = output_columns(&frames, &inputs);
+        let mut finished: BTreeMap<u64, FinishedRun> = BTreeMap::new();
+        for (path, df) in &frames {
+            for run in finished_runs(df, &outputs).with_context(|| format!("reading {}", path.display()))? {
+                match finished.get(&run.run_id) {
+                    Some(old) if !supersedes(&run, old) => {}
+                    _ => {
+                        finished.insert(run.run_id, run);
+                    }
+                }
+            }
+        }
+        Ok(Results { dir: dir.to_path_buf(), name, study, study_file, manifest, inputs, outputs, plan, finished })
+    }
+}
+
+/// Whether `new` replaces `old` as the row of their run: the higher attempt; on a tie (two
+/// workers both finished a run), an `ok` row, then the smaller wall time, so the choice depends
+/// on the rows only and never on which file was read first.
+fn supersedes(new: &FinishedRun, old: &FinishedRun) -> bool {
+    let key = |r: &FinishedRun| (r.attempt, r.ok(), std::cmp::Reverse(r.wall_s.to_bits()));
+    key(new) > key(old)
+}
+
+/// `runs/part-*.parquet`, sorted by name; temporary files of a writer in flight are skipped.
+fn part_files(runs: &Path) -> Result<Vec<PathBuf>> {
+    if !runs.exists() {
+        return Ok(Vec::new());
+    }
+    let mut parts = Vec::new();
+    for entry in std::fs::read_dir(runs).with_context(|| format!("listing {}", runs.display()))? {
+        let path = entry?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        if name.starts_with("part-") && name.ends_with(".parquet") {
+            parts.push(path);
+        }
+    }
+    parts.sort();
+    Ok(parts)
+}
+
+fn read_parquet(path: &Path) -> Result<DataFrame> {
+    let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+    ParquetReader::new(file).finish().with_context(|| format!("{}: not a readable Parquet file", path.display()))
+}
+
+/// The numeric columns of the part files that are neither the plan's nor the run's bookkeeping:
+/// the model outputs, in the order they first appear (files are read in name order).
+fn output_columns(frames: &[(PathBuf, DataFrame)], inputs: &[String]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for (_, df) in frames {
+        for c in df.columns() {
+            let name = c.name().to_string();
+            let bookkeeping = PLAN_COLUMNS.contains(&name.as_str()) || RUN_COLUMNS.contains(&name.as_str());
+            if !bookkeeping && !inputs.contains(&name) && c.dtype().is_primitive_numeric() && !out.contains(&name) {
+                out.push(name);
+            }
+        }
+    }
+    out
+}
+
+fn planned_runs(df: &DataFrame, inputs: &[String]) -> Result<Vec<PlannedRun>> {
+    let run_id = u64_column(df, "run_id")?;
+    let block = str_column(df, "block")?;
+    let sample = u64_column(df, "sample")?;
+    let replicate = u64_column(df, "replicate")?;
+    let seed_placement = u64_column(df, "seed_placement")?;
+    let values: Vec<Vec<f64>> = inputs.iter().map(|n| f64_column(df, n)).collect::<Result<_>>()?;
+    let mut plan: Vec<PlannedRun> = (0..df.height())
+        .map(|i| PlannedRun {
+            run_id: run_id[i],
+            block: block[i].clone(),
+            sample: sample[i],
+            replicate: replicate[i],
+            seed_placement: seed_placement[i],
+            inputs: values.iter().map(|v| v[i]).collect(),
+        })
+        .collect();
+    plan.sort_by_key(|r| r.run_id);
+    if let Some(w) = plan.windows(2).find(|w| w[0].run_id == w[1].run_id) {
+        bail!("run_id {} appears twice in the plan", w[0].run_id);
+    }
+    Ok(plan)
+}
+
+fn finished_runs(df: &DataFrame, outputs: &[String]) -> Result<Vec<FinishedRun>> {
+    let run_id = u64_column(df, "run_id")?;
+    let status = str_column(df, "status")?;
+    let message = str_column(df, "message")?;
+    let wall_s = f64_column(df, "wall_s")?;
+    let attempt = u64_column(df, "attempt")?;
+    let names: Vec<String> = df.get_column_names().into_iter().map(|n| n.to_string()).collect();
+    // A part file written before an output existed lacks its column: NaN, as for a failed run.
+    let values: Vec<Vec<f64>> = outputs
+        .iter()
+        .map(|n| if names.contains(n) { f64_column(df, n) } else { Ok(vec![f64::NAN; df.height()]) })
+        .collect::<Result<_>>()?;
+    Ok((0..df.height())
+        .map(|i| FinishedRun {
+            run_id: run_id[i],
+            status: status[i].clone(),
+            message: message[i].clone(),
+            wall_s: wall_s[i],
+            attempt: attempt[i],
+            outputs: values.iter().map(|v| v[i]).collect(),
+        })
+        .collect())
+}
+
+fn column<'a>(df: &'a DataFrame, name: &str) -> Result<&'a Column> {
+    df.column(name).map_err(|_| anyhow::anyhow!("column `{name}` is missing (see docs/results-format.md)"))
+}
+
+fn u64_column(df: &DataFrame, name: &str) -> Result<Vec<u64>> {
+    let c = column(df, name)?.cast(&DataType::UInt64).with_context(|| format!("column `{name}` is not an integer"))?;
+    let ca = c.u64()?;
+    ca.iter().map(|v| v.ok_or_else(|| anyhow::anyhow!("column `{name}` has a null"))).collect()
+}
+
+fn f64_column(df: &DataFrame, name: &str) -> Result<Vec<f64>> {
+    let c = column(df, name)?.cast(&DataType::Float64).with_context(|| format!("column `{name}` is not a number"))?;
+    Ok(c.f64()?.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+}
+
+fn str_column(df: &DataFrame, name: &str) -> Result<Vec<String>> {
+    let c = column(df, name)?;
+    let ca = c.str().with_context(|| format!("column `{name}` is not a string"))?;
+    Ok(ca.iter().map(|v| v.unwrap_or("").to_string()).collect())
+}
