@@ -1,7 +1,7 @@
 //! Empirical CDFs as steps, beside reference CDFs as curves (the experiment's assumed
 //! distribution): the area between them is the area metric.
 
-use super::chart::{colour, Axis, Chart, LegendMark, Scale, Series};
+use super::chart::{colour, Axis, Chart, LegendAt, LegendMark, Scale, Series};
 use super::svg::Style;
 
 pub struct CdfPlot<'a> {
@@ -37,6 +37,8 @@ impl CdfPlot<'_> {
         let x = Axis::fit(xs, Scale::Linear, self.x_label);
         let y = Axis::new(0.0, 1.0, Scale::Linear, "cumulative probability");
         let mut chart = Chart::new(self.title, x, y);
+        // A CDF is near 1 on the right: the bottom-right corner is free.
+        chart.legend_at = LegendAt::BottomRight;
         chart.draw_axes();
         for (i, c) in self.curves.iter().enumerate() {
             let col = colour(self.samples.len() + i);

@@ -273,10 +273,23 @@ pub enum LegendMark {
     Dot,
 }
 
+/// Where a chart's legend sits: inside a corner of the plot area where the data leave room,
+/// or in a row below the x axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LegendAt {
+    TopRight,
+    BottomRight,
+    Below,
+}
+
+/// Height a legend below the plot needs.
+pub const LEGEND_ROW: f64 = 18.0;
+
 /// One figure: a page with a title, one panel and a legend.
 pub struct Chart {
     pub svg: Svg,
     pub panel: Panel,
+    pub legend_at: LegendAt,
     legend: Vec<(String, String, LegendMark)>,
 }
 
@@ -289,7 +302,13 @@ impl Chart {
     pub fn with_left_margin(width: f64, height: f64, left: f64, title: &str, x: Axis, y: Axis) -> Chart {
         let mut svg = Svg::new(width, height);
         svg.text(width / 2.0, 20.0, title, 14.0, Anchor::Middle, 0.0);
-        Chart { svg, panel: Panel::in_box(0.0, 0.0, width, height, left, x, y), legend: Vec::new() }
+        Chart { svg, panel: Panel::in_box(0.0, 0.0, width, height, left, x, y), legend_at: LegendAt::TopRight, legend: Vec::new() }
+    }
+
+    /// Puts the legend in a row below the x axis, taking that row from the plot area.
+    pub fn legend_below(&mut self) {
+        self.legend_at = LegendAt::Below;
+        self.panel.h -= LEGEND_ROW;
     }
 
     pub fn px(&self, x: f64) -> f64 {
@@ -326,16 +345,38 @@ impl Chart {
     }
 
     pub fn finish(mut self) -> String {
-        let (l, t, w, _) = self.panel.area();
-        let widest = self.legend.iter().map(|e| e.0.chars().count()).max().unwrap_or(0) as f64;
-        let sx = l + w - 36.0 - 6.2 * widest;
-        if !self.legend.is_empty() {
-            let h = 16.0 * self.legend.len() as f64 + 6.0;
-            let panel = Style { stroke: "#bbbbbb", fill: "white", opacity: 0.9, ..Style::default() };
-            self.svg.rect(sx - 6.0, t + 4.0, w + l - sx, h, panel);
-        }
-        for (i, (label, colour, mark)) in std::mem::take(&mut self.legend).into_iter().enumerate() {
-            let y = t + 20.0 + 16.0 * i as f64;
+        let entries = std::mem::take(&mut self.legend);
+        let (l, t, w, h) = self.panel.area();
+        let width_of = |label: &str| 30.0 + 6.2 * label.chars().count() as f64;
+        // Each entry's top-left corner.
+        let places: Vec<(f64, f64)> = match self.legend_at {
+            LegendAt::Below => {
+                let mut x = l;
+                entries
+                    .iter()
+                    .map(|e| {
+                        let p = (x, t + h + 44.0);
+                        x += width_of(&e.0) + 12.0;
+                        p
+                    })
+                    .collect()
+            }
+            corner => {
+                let widest = entries.iter().map(|e| width_of(&e.0)).fold(0.0, f64::max);
+                let box_h = 16.0 * entries.len() as f64 + 6.0;
+                let (x0, y0) = match corner {
+                    LegendAt::BottomRight => (l + w - widest - 8.0, t + h - box_h - 4.0),
+                    _ => (l + w - widest - 8.0, t + 4.0),
+                };
+                if !entries.is_empty() {
+                    let panel = Style { stroke: "#bbbbbb", fill: "white", opacity: 0.9, ..Style::default() };
+                    self.svg.rect(x0 - 4.0, y0, widest + 8.0, box_h, panel);
+                }
+                (0..entries.len()).map(|i| (x0, y0 + 3.0 + 16.0 * i as f64)).collect()
+            }
+        };
+        for ((label, colour, mark), (sx, top)) in entries.into_iter().zip(places) {
+            let y = top + 13.0;
             let style = Style { stroke: &colour, stroke_width: 2.0, ..Style::default() };
             match mark {
                 LegendMark::Line => self.svg.line(sx, y - 4.0, sx + 18.0, y - 4.0, style),

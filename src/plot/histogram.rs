@@ -66,7 +66,9 @@ impl Histogram<'_> {
             .copied()
             .chain(self.curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)))
             .fold(0.0, f64::max);
-        let y = Axis::new(0.0, 1.08 * y_max.max(f64::MIN_POSITIVE), Scale::Linear, "density");
+        // Headroom above the tallest bar for the legend in the top corner.
+        let entries = 1 + self.curves.len() + self.markers.len();
+        let y = Axis::new(0.0, (1.08 + 0.09 * entries as f64) * y_max.max(f64::MIN_POSITIVE), Scale::Linear, "density");
         let mut chart = Chart::new(self.title, x, y);
         chart.draw_axes();
 

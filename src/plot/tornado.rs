@@ -1,7 +1,7 @@
 //! A tornado: one row per input, horizontal bars from zero (one bar per measure, e.g. Spearman,
 //! PRCC and SRC, or S1 and ST), with interval whiskers, rows sorted by the largest magnitude.
 
-use super::chart::{colour, Axis, Chart, LegendMark, Scale};
+use super::chart::{colour, Axis, Chart, LegendMark, Scale, LEGEND_ROW};
 use super::svg::{Anchor, Style};
 
 /// One measure across the inputs; `lo`/`hi` are its interval ends (NaN when there is none).
@@ -42,8 +42,9 @@ impl Tornado<'_> {
         let y = Axis::new(0.0, rows.len().max(1) as f64, Scale::Linear, "");
         let widest = self.inputs.iter().map(|s| s.chars().count()).max().unwrap_or(4) as f64;
         let left = (6.5 * widest + 16.0).max(64.0);
-        let height = ROW_H * rows.len() as f64 + 32.0 + 46.0 + 16.0 * self.series.len() as f64;
+        let height = ROW_H * rows.len() as f64 + 32.0 + 46.0 + LEGEND_ROW;
         let mut chart = Chart::with_left_margin(560.0, height, left, self.title, x, y);
+        chart.legend_below();
         chart.panel.draw_x_axis(&mut chart.svg);
         chart.vline(0.0, Style { stroke_width: 1.2, ..Style::default() });
 
@@ -94,7 +95,7 @@ mod tests {
         assert_eq!(order(3, &s), vec![1, 2, 0]);
         let t = Tornado { title: "t", x_label: "x", inputs: vec!["x1".into(), "x2".into(), "x3".into()], series: s };
         let svg = t.render();
-        // Six bars, two legend boxes, background and frame.
-        assert_eq!(svg.matches("<rect").count(), 6 + 2 + 3);
+        // Six bars, two legend boxes (below the plot, no legend panel), background and frame.
+        assert_eq!(svg.matches("<rect").count(), 6 + 2 + 2);
     }
 }

@@ -49,6 +49,8 @@ pub struct Results {
     pub dir: PathBuf,
     /// The study's name (from the manifest, else the folder's name).
     pub name: String,
+    /// The outputs a summary should focus on (the manifest's `primary_outputs`, else all).
+    pub primary_outputs: Vec<String>,
     /// `study.toml` as planned.
     pub study: toml::Table,
     pub study_file: PathBuf,
@@ -94,7 +96,11 @@ impl Results {
         let parts = part_files(&dir.join("runs"))?;
         let frames: Vec<(PathBuf, DataFrame)> =
             parts.into_iter().map(|p| read_parquet(&p).map(|df| (p, df))).collect::<Result<_>>()?;
-        let outputs = output_columns(&frames, &inputs);
+        // The manifest's list keeps the model's column order even before any run has finished.
+        let outputs = match manifest.get("outputs").and_then(|v| v.as_array()) {
+            Some(list) => list.iter().filter_map(|v| v.as_str().map(str::to_string)).collect(),
+            None => output_columns(&frames, &inputs),
+        };
         let mut finished: BTreeMap<u64, FinishedRun> = BTreeMap::new();
         for (path, df) in &frames {
             for run in finished_runs(df, &outputs).with_context(|| format!("reading {}", path.display()))? {
@@ -106,7 +112,11 @@ impl Results {
                 }
             }
         }
-        Ok(Results { dir: dir.to_path_buf(), name, study, study_file, manifest, inputs, outputs, plan, finished })
+        let primary_outputs = match manifest.get("primary_outputs").and_then(|v| v.as_array()) {
+            Some(list) => list.iter().filter_map(|v| v.as_str().map(str::to_string)).filter(|o| outputs.contains(o)).collect(),
+            None => outputs.clone(),
+        };
+        Ok(Results { dir: dir.to_path_buf(), name, primary_outputs, study, study_file, manifest, inputs, outputs, plan, finished })
     }
 }
 
