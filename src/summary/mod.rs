@@ -1,2 +1,7 @@
 //! Summaries (`uq summarize`): distribution, validation and sensitivity tables, reports, figures.
-//! Owned by the summary work (issue 4).
+
+pub mod read;
+pub mod selection;
+pub mod spec;
+
+pub use spec::{ValidationSpec, parse_validation};
