@@ -1,0 +1,290 @@
+//! The scene file: its schema, its validation, and the shipped default scene.
+//!
+//! Every number of a scene is a field of [`SceneConfig`]; unknown fields are errors. Validation
+//! names the field by the dotted name a user writes (`pp.restitution`, `box.lip_height`), the same
+//! name `--set` and a study's inputs use (see [`super::fields`]).
+
+use crate::error::InputError;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The default scene, exactly as shipped in `studies/scenes/repose-box.toml`.
+pub const DEFAULT_SCENE_TOML: &str = include_str!("../../studies/scenes/repose-box.toml");
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    pub particles: Particles,
+    pub stiffness: Stiffness,
+    pub pp: Material,
+    pub pw: Material,
+    #[serde(rename = "box")]
+    pub box_: BoxGeometry,
+    pub gate: Gate,
+    pub fill: Fill,
+    pub discharge: Discharge,
+    pub rest: Rest,
+    pub time: Time,
+    pub placement: Placement,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Particles {
+    pub count: u32,
+    pub diameter: f64,
+    pub density: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Stiffness {
+    pub youngs_modulus: f64,
+    pub tangential_ratio: f64,
+    /// 0 derives particle-particle `K_n` from Young's modulus.
+    pub kn_pp: f64,
+    /// 0 derives particle-wall `K_n` from Young's modulus.
+    pub kn_pw: f64,
+}
+
+/// The contact parameters of one contact type, as table 1 of the study gives them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    pub restitution: f64,
+    pub static_friction_deg: f64,
+    pub dynamic_friction_deg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxGeometry {
+    pub length: f64,
+    pub width: f64,
+    pub wall_height: f64,
+    pub lip_height: f64,
+    pub lip_thickness: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gate {
+    pub speed: f64,
+    pub clearance: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fill {
+    pub top: f64,
+    pub time_limit: f64,
+    pub use_run_materials: bool,
+    pub pp: Material,
+    pub pw: Material,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Discharge {
+    pub time_limit: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rest {
+    pub ke_per_particle: f64,
+    pub hold: f64,
+    pub check_interval: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    pub steps_per_collision: u32,
+    /// 0 means `t_c / steps_per_collision`.
+    pub dt: f64,
+    pub gravity: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Placement {
+    pub max_attempts: u64,
+}
+
+impl SceneConfig {
+    /// The shipped default scene (`studies/scenes/repose-box.toml`).
+    pub fn default_scene() -> SceneConfig {
+        Self::from_toml_str(DEFAULT_SCENE_TOML).expect("the shipped default scene is valid")
+    }
+
+    /// Parses and validates a scene. Errors name the field (and the line for syntax errors).
+    pub fn from_toml_str(text: &str) -> Result<SceneConfig, InputError> {
+        let scene: SceneConfig = toml::from_str(text).map_err(|e| {
+            let field = e.message().split('`').nth(1).unwrap_or("").to_string();
+            let line = e.span().map(|s| text[..s.start].lines().count().max(1));
+            let msg = e.message().trim().to_string();
+            match line {
+                Some(l) => InputError::new("", format!("line {l}: {msg}")),
+                None => InputError::new(field, msg),
+            }
+        })?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Reads a scene file; every error is attributed to the file.
+    pub fn from_file(path: &Path) -> Result<SceneConfig, InputError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| InputError::new("", format!("cannot read the scene file: {e}")).in_file(path))?;
+        Self::from_toml_str(&text).map_err(|e| e.in_file(path))
+    }
+
+    /// Checks every field against its allowed range; the error names the first bad field.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let p = &self.particles;
+        let d = p.diameter;
+        int_range("particles.count", p.count as u64, 1, 1_000_000)?;
+        open_closed("particles.diameter", d, 0.0, 1.0)?;
+        open_closed("particles.density", p.density, 0.0, 1.0e5)?;
+
+        let s = &self.stiffness;
+        open_closed("stiffness.youngs_modulus", s.youngs_modulus, 0.0, 1.0e13)?;
+        open_closed("stiffness.tangential_ratio", s.tangential_ratio, 0.0, 10.0)?;
+        closed("stiffness.kn_pp", s.kn_pp, 0.0, 1.0e12)?;
+        closed("stiffness.kn_pw", s.kn_pw, 0.0, 1.0e12)?;
+
+        material("pp", &self.pp)?;
+        material("pw", &self.pw)?;
+        material("fill.pp", &self.fill.pp)?;
+        material("fill.pw", &self.fill.pw)?;
+
+        let b = &self.box_;
+        open_closed("box.length", b.length, d, 100.0)?;
+        closed("box.width", b.width, d, 100.0)?;
+        open_closed("box.wall_height", b.wall_height, d, 100.0)?;
+        closed("box.lip_height", b.lip_height, 0.0, b.wall_height)?;
+        closed("box.lip_thickness", b.lip_thickness, 0.0, b.length)?;
+        if b.lip_height > 0.0 && b.lip_thickness <= 0.0 {
+            return Err(InputError::new(
+                "box.lip_thickness",
+                "must be > 0 when box.lip_height > 0 (a lip needs a top face)",
+            ));
+        }
+
+        open_closed("gate.speed", self.gate.speed, 0.0, 1.0e3)?;
+        closed("gate.clearance", self.gate.clearance, 0.0, b.wall_height)?;
+
+        let f = &self.fill;
+        closed("fill.top", f.top, d, b.wall_height)?;
+        open_closed("fill.time_limit", f.time_limit, 0.0, 1.0e4)?;
+        open_closed("discharge.time_limit", self.discharge.time_limit, 0.0, 1.0e4)?;
+
+        let r = &self.rest;
+        open_closed("rest.ke_per_particle", r.ke_per_particle, 0.0, 1.0)?;
+        open_closed("rest.hold", r.hold, 0.0, self.discharge.time_limit.min(f.time_limit))?;
+        open_closed("rest.check_interval", r.check_interval, 0.0, r.hold)?;
+
+        let t = &self.time;
+        int_range("time.steps_per_collision", t.steps_per_collision as u64, 1, 100_000)?;
+        closed("time.dt", t.dt, 0.0, 1.0)?;
+        closed("time.gravity", t.gravity, 0.0, 1.0e3)?;
+
+        int_range("placement.max_attempts", self.placement.max_attempts, 1, i64::MAX as u64)?;
+        Ok(())
+    }
+
+    /// The mass of one particle.
+    pub fn particle_mass(&self) -> f64 {
+        let r = 0.5 * self.particles.diameter;
+        self.particles.density * 4.0 / 3.0 * std::f64::consts::PI * r * r * r
+    }
+
+    /// The x of the floor's far edge: the front of the lip, or the gate plane without a lip.
+    pub fn floor_end(&self) -> f64 {
+        self.box_.length + if self.box_.lip_height > 0.0 { self.box_.lip_thickness } else { 0.0 }
+    }
+}
+
+fn material(prefix: &str, m: &Material) -> Result<(), InputError> {
+    open_closed(&format!("{prefix}.restitution"), m.restitution, 0.0, 1.0)?;
+    closed_open(&format!("{prefix}.static_friction_deg"), m.static_friction_deg, 0.0, 90.0)?;
+    closed_open(&format!("{prefix}.dynamic_friction_deg"), m.dynamic_friction_deg, 0.0, 90.0)?;
+    if m.dynamic_friction_deg > m.static_friction_deg {
+        return Err(InputError::new(
+            format!("{prefix}.dynamic_friction_deg"),
+            format!(
+                "{} is above {prefix}.static_friction_deg = {} (dynamic friction must not exceed static)",
+                m.dynamic_friction_deg, m.static_friction_deg
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn check(field: &str, v: f64, ok: bool, range: String) -> Result<(), InputError> {
+    if v.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(InputError::new(field, format!("{v} is outside the allowed range {range}")))
+    }
+}
+
+fn open_closed(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), InputError> {
+    check(field, v, v > lo && v <= hi, format!("({lo}, {hi}]"))
+}
+
+fn closed_open(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), InputError> {
+    check(field, v, v >= lo && v < hi, format!("[{lo}, {hi})"))
+}
+
+fn closed(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), InputError> {
+    check(field, v, v >= lo && v <= hi, format!("[{lo}, {hi}]"))
+}
+
+fn int_range(field: &str, v: u64, lo: u64, hi: u64) -> Result<(), InputError> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(InputError::new(field, format!("{v} is outside the allowed range [{lo}, {hi}]")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_scene_is_the_design_scene() {
+        let s = SceneConfig::default_scene();
+        assert_eq!(s.particles.count, 800);
+        assert_eq!(s.particles.diameter, 0.010);
+        assert_eq!(s.box_.lip_height, 0.002);
+        assert_eq!(s.pp.restitution, 0.809);
+        assert_eq!(s.pw.dynamic_friction_deg, 16.5);
+        assert_eq!(s.time.steps_per_collision, 20);
+        assert!((s.floor_end() - 0.202).abs() < 1e-12);
+    }
+
+    #[test]
+    fn unknown_field_is_an_error_with_its_line() {
+        let text = DEFAULT_SCENE_TOML.replace("lip_height = 0.002", "lip_hieght = 0.002");
+        let e = SceneConfig::from_toml_str(&text).unwrap_err();
+        assert!(e.to_string().contains("lip_hieght"), "{e}");
+        assert!(e.to_string().contains("line "), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_names_field_and_range() {
+        let text = DEFAULT_SCENE_TOML.replacen("restitution = 0.809", "restitution = 1.2", 1);
+        let e = SceneConfig::from_toml_str(&text).unwrap_err();
+        assert_eq!(e.field, "pp.restitution");
+        assert!(e.message.contains("(0, 1]"), "{e}");
+    }
+
+    #[test]
+    fn integers_are_accepted_for_real_fields() {
+        let text = DEFAULT_SCENE_TOML.replace("density = 1111.0", "density = 1111");
+        assert_eq!(SceneConfig::from_toml_str(&text).unwrap().particles.density, 1111.0);
+    }
+}
