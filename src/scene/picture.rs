@@ -5,7 +5,7 @@
 //! no text, so its angle is in the caption the CLI prints).
 
 use super::angle::{Disc, FitAngle, StudyAngle};
-use super::geometry::WallQuad;
+use super::geometry::WallShape;
 use crate::plot::svg::{Anchor, Style, Svg};
 
 /// An sRGB colour.
@@ -22,7 +22,7 @@ pub enum Shape {
 /// What a heap picture shows.
 pub struct HeapPicture<'a> {
     pub heap: &'a [Disc],
-    pub walls: &'a [WallQuad],
+    pub walls: &'a [WallShape],
     pub study: Option<StudyAngle>,
     pub fit: Option<&'a FitAngle>,
     /// A line of text above the heap (scene, seed, status).
@@ -50,7 +50,7 @@ impl HeapPicture<'_> {
             shapes.push(Shape::Disc { c: px(d.x, d.z), r: d.r * scale, fill: PARTICLE_FILL, stroke: PARTICLE_EDGE });
         }
         for w in self.walls {
-            if let Some((a, b)) = w.side_on_segment() {
+            for (a, b) in w.side_on_segments() {
                 shapes.push(Shape::Line { a: px(a[0], a[1]), b: px(b[0], b[1]), width: 2.0, color: WALL, dashed: false });
             }
         }

@@ -1,7 +1,7 @@
 //! ParaView snapshots as text: VTK XML PolyData (`.vtp`) for particles and walls, and a `.pvd`
 //! collection that makes a folder of snapshots one time series. The CLI writes the files.
 
-use super::geometry::WallQuad;
+use super::geometry::WallShape;
 use std::fmt::Write;
 
 /// The particles of one snapshot, in the engine's order.
@@ -31,17 +31,19 @@ pub fn particles_vtp(p: &ParticleFrame) -> String {
     s
 }
 
-/// Walls as quadrilaterals, with the wall's index as cell data.
-pub fn walls_vtp(walls: &[WallQuad]) -> String {
-    let pts: Vec<[f64; 3]> = walls.iter().flat_map(|w| w.corners()).collect();
-    let mut s = header(pts.len(), walls.len(), 0);
+/// Walls as quadrilaterals (a box as its six faces), with the wall's index as cell data.
+pub fn walls_vtp(walls: &[WallShape]) -> String {
+    let faces: Vec<(usize, [[f64; 3]; 4])> =
+        walls.iter().enumerate().flat_map(|(i, w)| w.faces().into_iter().map(move |f| (i, f))).collect();
+    let pts: Vec<[f64; 3]> = faces.iter().flat_map(|(_, f)| *f).collect();
+    let mut s = header(pts.len(), faces.len(), 0);
     s.push_str("<CellData Scalars=\"wall\">\n<DataArray type=\"Int32\" Name=\"wall\" format=\"ascii\">\n");
-    for i in 0..walls.len() {
+    for (i, _) in &faces {
         let _ = writeln!(s, "{i}");
     }
     s.push_str("</DataArray>\n</CellData>\n");
     points(&mut s, &pts);
-    cells(&mut s, "Polys", (0..walls.len()).map(|w| (4 * w..4 * w + 4).collect()));
+    cells(&mut s, "Polys", (0..faces.len()).map(|f| (4 * f..4 * f + 4).collect()));
     s.push_str(FOOTER);
     s
 }
