@@ -13,6 +13,7 @@ pub mod geometry;
 pub mod picture;
 pub mod placement;
 pub mod raster;
+pub mod stages;
 pub mod vtk;
 
 pub use config::SceneConfig;
