@@ -603,3 +603,39 @@ fn swap_contact_params(world: World, pp: ContactParams, pw: ContactParams) -> Re
     v["needs_rebuild"] = serde_json::Value::Bool(true);
     serde_json::from_value(v).map_err(|e| InputError::new("", format!("internal: changing contact parameters: {e}")))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settled_tiny() -> Settled {
+        let text = std::fs::read_to_string("tests/data/scene-tiny.toml").unwrap();
+        let mut s = SceneConfig::from_toml_str(&text).unwrap();
+        s.particles.count = 20;
+        match settle(&s, 4, &Control::default(), &mut Quiet).unwrap() {
+            SettleEnd::Settled(st) => *st,
+            SettleEnd::Failed(o) => panic!("{}", o.message),
+        }
+    }
+
+    /// The workaround must give the world exactly what a world built with the new parameters has
+    /// (parameters, material table, time step), and keep its particles and contact history.
+    #[test]
+    fn swapping_contact_params_matches_a_world_built_with_them() {
+        let st = settled_tiny();
+        let old = st.world.clone();
+        let mut pp = old.config().pp;
+        pp.restitution = 0.5;
+        pp.static_friction_deg = 20.0;
+        pp.dynamic_friction_deg = 10.0;
+        let pw = old.config().pw;
+        let new = swap_contact_params(old.clone(), pp, pw).unwrap();
+        assert_eq!(new.config().pp, pp);
+        assert_eq!(*new.materials(), crate::dem::MaterialTable::new(&pp, &pw).unwrap());
+        let fresh_timing = crate::dem::timestep::timing(old.config().time_step, new.materials(), old.particles(), false).unwrap();
+        assert_eq!(new.timing(), fresh_timing);
+        assert_ne!(new.dt(), old.dt(), "lower restitution, longer collision, larger dt");
+        assert_eq!(new.positions(), old.positions());
+        assert_eq!(new.contact_count(), old.contact_count(), "contacts (and their history) kept");
+    }
+}
