@@ -45,40 +45,62 @@ pub fn area_metric_empirical(sim: &[f64], reference: &[f64]) -> f64 {
 
 /// The area between the empirical CDF of `sim` (non-empty) and the CDF of `reference`.
 pub fn area_metric(sim: &[f64], reference: &Distribution) -> f64 {
-    let s = sorted(sim);
-    area_weighted(&s, &vec![1.0; s.len()], reference)
+    let steps = Steps::new(sim, reference);
+    steps.area(&vec![1.0; steps.x.len()], reference)
 }
 
 /// [`area_metric`] with a percentile-bootstrap interval (resampling the simulation's runs; the
-/// reference is taken as known). Sorts once; each resample costs `O(n)`.
+/// reference is taken as known). The reference is evaluated at the sorted runs once; a resample
+/// then costs `O(n)` arithmetic plus one quantile per crossing of the two CDFs.
 pub fn bootstrap_area_metric(sim: &[f64], reference: &Distribution, cfg: &Bootstrap) -> Estimate {
-    let s = sorted(sim);
-    let value = area_weighted(&s, &vec![1.0; s.len()], reference);
-    let ci = bootstrap_weighted(s.len(), 1, cfg, |w, out| out[0] = area_weighted(&s, w, reference));
+    let steps = Steps::new(sim, reference);
+    let value = steps.area(&vec![1.0; steps.x.len()], reference);
+    let ci = bootstrap_weighted(steps.x.len(), 1, cfg, |w, out| out[0] = steps.area(w, reference));
     Estimate::new(value, ci[0])
 }
 
-/// The area for the sample holding `sorted[i]` `w[i]` times. Between consecutive points the
-/// empirical CDF is the constant `level`; the left tail is level 0 and the right tail level 1,
-/// which the same piece formula covers.
-fn area_weighted(sorted: &[f64], w: &[f64], reference: &Distribution) -> f64 {
-    let total: f64 = w.iter().sum();
-    let c = |x: f64| reference.cdf_integral(x);
-    let (first, last) = (sorted[0], sorted[sorted.len() - 1]);
-    // left of the first point F_n = 0: int G; right of the last F_n = 1:
-    // int_x^inf (1 - G) = mean - x + C(x)
-    let mut area = c(first) + (reference.mean() - last + c(last));
-    let mut cumulative = 0.0;
-    for (pair, &wk) in sorted.windows(2).zip(w) {
-        cumulative += wk;
-        let (x1, x2) = (pair[0], pair[1]);
-        if x2 == x1 {
-            continue;
-        }
-        let level = cumulative / total;
-        // G < level left of xm, G > level right of it
-        let xm = reference.quantile(level).clamp(x1, x2);
-        area += level * (xm - x1) - (c(xm) - c(x1)) + (c(x2) - c(xm)) - level * (x2 - xm);
+/// The sorted runs with the reference's CDF `G` and its antiderivative `C` at each.
+struct Steps {
+    x: Vec<f64>,
+    g: Vec<f64>,
+    c: Vec<f64>,
+}
+
+impl Steps {
+    fn new(sim: &[f64], reference: &Distribution) -> Steps {
+        let x = sorted(sim);
+        let g = x.iter().map(|&v| reference.cdf(v)).collect();
+        let c = x.iter().map(|&v| reference.cdf_integral(v)).collect();
+        Steps { x, g, c }
     }
-    area
+
+    /// The area for the sample holding `x[i]` `w[i]` times. Between consecutive points the
+    /// empirical CDF is the constant `level`; where `G` crosses it inside the piece, the piece is
+    /// split at the crossing `xm = G^-1(level)`.
+    fn area(&self, w: &[f64], reference: &Distribution) -> f64 {
+        let total: f64 = w.iter().sum();
+        let n = self.x.len();
+        // left of the first point F_n = 0: int G = C(x_0); right of the last F_n = 1:
+        // int_x^inf (1 - G) = mean - x + C(x)
+        let mut area = self.c[0] + (reference.mean() - self.x[n - 1] + self.c[n - 1]);
+        let mut cumulative = 0.0;
+        for (k, &wk) in w[..n - 1].iter().enumerate() {
+            cumulative += wk;
+            let (x1, x2, c1, c2) = (self.x[k], self.x[k + 1], self.c[k], self.c[k + 1]);
+            if x2 == x1 {
+                continue;
+            }
+            let level = cumulative / total;
+            area += if self.g[k + 1] <= level {
+                level * (x2 - x1) - (c2 - c1)
+            } else if self.g[k] >= level {
+                (c2 - c1) - level * (x2 - x1)
+            } else {
+                let xm = reference.quantile(level).clamp(x1, x2);
+                let cm = reference.cdf_integral(xm);
+                level * (xm - x1) - (cm - c1) + (c2 - cm) - level * (x2 - xm)
+            };
+        }
+        area
+    }
 }
