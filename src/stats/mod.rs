@@ -29,5 +29,8 @@ pub use regression::{Src, src};
 pub use seed::{derive_seed, stream};
 pub use sensitivity::{CorrelationSensitivity, correlation_sensitivity};
 pub use sobol_indices::{SaltelliOutputs, SobolEstimate, SobolIndices, sobol_bootstrap, sobol_indices};
-pub use variance_split::{VarianceSplit, VarianceSplitEstimate, variance_split, variance_split_bootstrap};
+pub use variance_split::{
+    CrossedSplit, CrossedSplitEstimate, VarianceSplit, VarianceSplitEstimate, variance_split,
+    variance_split_bootstrap, variance_split_crossed, variance_split_crossed_bootstrap,
+};
 pub use vv20::{Vv20, Vv20Input, vv20};

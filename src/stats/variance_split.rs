@@ -12,14 +12,15 @@
 //!
 //! Placements must be nested in parameters (each group its own placements, [`Sharing::Nested`]);
 //! with shared placements the placement effect cancels from the group means and `s2_param` is
-//! biased low by `s2_place / n`.
+//! biased low by `s2_place / n`: use the crossed split [`variance_split_crossed`] for those.
 //!
 //! Intervals: a cluster bootstrap that resamples whole groups (each drawn group keeps all its
 //! runs), so both levels of variation are reproduced.
 //!
 //! [`Sharing::Nested`]: crate::stats::design::Sharing::Nested
 
-use crate::stats::bootstrap::{Bootstrap, Estimate, bootstrap_weighted};
+use crate::stats::bootstrap::{Bootstrap, Estimate, bootstrap_weighted, percentile_interval};
+use crate::stats::seed::{below, rng};
 
 /// The variance split of a nested design.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,5 +127,154 @@ pub fn variance_split_bootstrap(group: &[usize], y: &[f64], cfg: &Bootstrap) -> 
         parameter_var: Estimate::new(split.parameter_var, ci[0]),
         placement_var: Estimate::new(split.placement_var, ci[1]),
         parameter_fraction: Estimate::new(split.parameter_fraction, ci[2]),
+    }
+}
+
+/// The variance split of a crossed design: every parameter sample run with the same placements
+/// ([`Sharing::Shared`]). Two-way random-effects ANOVA without replication:
+/// `y_ij = m + P_i + Q_j + (PQ)_ij` over `a` parameter samples and `b` placements, with
+/// `E[MS_P] = s2_PQ + b s2_P`, `E[MS_Q] = s2_PQ + a s2_Q`, `E[MS_E] = s2_PQ` (the interaction, which
+/// in a deterministic model is all the residual). Each component is `max(0, .)` (the same
+/// negative-variance rule as the nested split).
+///
+/// [`Sharing::Shared`]: crate::stats::design::Sharing::Shared
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CrossedSplit {
+    /// Parameter samples `a` and placements `b` used (the table is complete).
+    pub params: usize,
+    pub placements: usize,
+    /// Parameter samples dropped because some placement was missing.
+    pub dropped: usize,
+    pub parameter_var: f64,
+    pub placement_var: f64,
+    pub interaction_var: f64,
+    /// `parameter_var / (parameter_var + placement_var + interaction_var)`.
+    pub parameter_fraction: f64,
+    /// Whether the negative-variance rule set a component to 0.
+    pub truncated: bool,
+}
+
+/// The crossed split with intervals from the pigeonhole bootstrap (Owen 2007): parameter samples
+/// and placements are resampled independently, each drawn one keeping its whole row or column.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CrossedSplitEstimate {
+    pub split: CrossedSplit,
+    pub parameter_var: Estimate,
+    pub placement_var: Estimate,
+    pub interaction_var: Estimate,
+    pub parameter_fraction: Estimate,
+}
+
+/// A complete `a x b` table, row-major.
+struct Table {
+    a: usize,
+    b: usize,
+    y: Vec<f64>,
+    dropped: usize,
+}
+
+impl Table {
+    fn new(param: &[usize], placement: &[usize], y: &[f64]) -> Table {
+        let compact = |ids: &[usize]| {
+            let mut u: Vec<usize> = ids.to_vec();
+            u.sort_unstable();
+            u.dedup();
+            u
+        };
+        let (rows, cols) = (compact(param), compact(placement));
+        let (a, b) = (rows.len(), cols.len());
+        let mut cells = vec![f64::NAN; a * b];
+        for ((p, q), v) in param.iter().zip(placement).zip(y) {
+            let (i, j) = (rows.binary_search(p).unwrap(), cols.binary_search(q).unwrap());
+            cells[i * b + j] = *v;
+        }
+        let complete: Vec<&[f64]> =
+            cells.chunks_exact(b.max(1)).filter(|r| r.iter().all(|v| v.is_finite())).collect();
+        Table { a: complete.len(), b, y: complete.concat(), dropped: a - complete.len() }
+    }
+
+    /// The split with row weights `u` and column weights `v` (each copy a distinct level).
+    fn split(&self, u: &[f64], v: &[f64]) -> CrossedSplit {
+        let (a, b) = (self.a, self.b);
+        let (sa, sb): (f64, f64) = (u.iter().sum(), v.iter().sum());
+        let row = |i: usize| &self.y[i * b..(i + 1) * b];
+        let row_mean: Vec<f64> =
+            (0..a).map(|i| row(i).iter().zip(v).map(|(y, v)| v * y).sum::<f64>() / sb).collect();
+        let mut col_mean = vec![0.0; b];
+        for (i, ui) in u.iter().enumerate() {
+            for (c, y) in col_mean.iter_mut().zip(row(i)) {
+                *c += ui * y / sa;
+            }
+        }
+        let grand = row_mean.iter().zip(u).map(|(m, u)| u * m).sum::<f64>() / sa;
+        let ss_p = sb * row_mean.iter().zip(u).map(|(m, u)| u * (m - grand).powi(2)).sum::<f64>();
+        let ss_q = sa * col_mean.iter().zip(v).map(|(m, v)| v * (m - grand).powi(2)).sum::<f64>();
+        let mut ss_e = 0.0;
+        for (i, (ui, mi)) in u.iter().zip(&row_mean).enumerate() {
+            for ((y, c), vj) in row(i).iter().zip(&col_mean).zip(v) {
+                ss_e += ui * vj * (y - mi - c + grand).powi(2);
+            }
+        }
+        let ms_p = ss_p / (sa - 1.0);
+        let ms_q = ss_q / (sb - 1.0);
+        let ms_e = ss_e / ((sa - 1.0) * (sb - 1.0));
+        let (raw_p, raw_q) = ((ms_p - ms_e) / sb, (ms_q - ms_e) / sa);
+        let (parameter_var, placement_var, interaction_var) = (raw_p.max(0.0), raw_q.max(0.0), ms_e);
+        CrossedSplit {
+            params: a,
+            placements: b,
+            dropped: self.dropped,
+            parameter_var,
+            placement_var,
+            interaction_var,
+            parameter_fraction: parameter_var / (parameter_var + placement_var + interaction_var),
+            truncated: raw_p < 0.0 || raw_q < 0.0,
+        }
+    }
+}
+
+/// The crossed split of runs `y` labelled by parameter sample `param[r]` and placement
+/// `placement[r]`. Parameter samples missing a placement (or with a non-finite output) are
+/// dropped whole. Needs at least two of each.
+pub fn variance_split_crossed(param: &[usize], placement: &[usize], y: &[f64]) -> CrossedSplit {
+    let t = Table::new(param, placement, y);
+    t.split(&vec![1.0; t.a], &vec![1.0; t.b])
+}
+
+/// [`variance_split_crossed`] with pigeonhole-bootstrap intervals.
+pub fn variance_split_crossed_bootstrap(
+    param: &[usize],
+    placement: &[usize],
+    y: &[f64],
+    cfg: &Bootstrap,
+) -> CrossedSplitEstimate {
+    let t = Table::new(param, placement, y);
+    let split = t.split(&vec![1.0; t.a], &vec![1.0; t.b]);
+    // rows and columns are resampled independently, each its own multinomial draw
+    let mut r = rng(cfg.seed);
+    let (mut u, mut v) = (vec![0.0; t.a], vec![0.0; t.b]);
+    let mut reps: [Vec<f64>; 4] = Default::default();
+    for _ in 0..cfg.resamples {
+        for w in [&mut u, &mut v] {
+            w.fill(0.0);
+            for _ in 0..w.len() {
+                let k = below(&mut r, w.len() as u64) as usize;
+                w[k] += 1.0;
+            }
+        }
+        let s = t.split(&u, &v);
+        for (rep, x) in
+            reps.iter_mut().zip([s.parameter_var, s.placement_var, s.interaction_var, s.parameter_fraction])
+        {
+            rep.push(x);
+        }
+    }
+    let [p, q, e, f] = reps.map(|mut rep| percentile_interval(&mut rep, cfg.level));
+    CrossedSplitEstimate {
+        split,
+        parameter_var: Estimate::new(split.parameter_var, p),
+        placement_var: Estimate::new(split.placement_var, q),
+        interaction_var: Estimate::new(split.interaction_var, e),
+        parameter_fraction: Estimate::new(split.parameter_fraction, f),
     }
 }
