@@ -86,7 +86,9 @@ fn run(
 /// Inputs `x1, x2, x3`; optional inputs `a`, `b` override the model's own (default 7 and 0.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ishigami {
+    /// Coefficient of the `sin^2 x2` term (default 7).
     pub a: f64,
+    /// Coefficient of the `x3^4 sin x1` term (default 0.1).
     pub b: f64,
     /// Default per-run delay (overridden by the `delay_s` input).
     pub delay: Duration,

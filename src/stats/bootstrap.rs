@@ -34,7 +34,9 @@ impl Default for Bootstrap {
 /// A percentile interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Interval {
+    /// Lower end.
     pub lo: f64,
+    /// Upper end.
     pub hi: f64,
 }
 
@@ -48,12 +50,16 @@ impl Interval {
 /// A point estimate with its bootstrap interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
+    /// The estimate from the full sample.
     pub value: f64,
+    /// Lower end of its percentile interval.
     pub lo: f64,
+    /// Upper end of its percentile interval.
     pub hi: f64,
 }
 
 impl Estimate {
+    /// An estimate with the interval `ci`.
     pub fn new(value: f64, ci: Interval) -> Self {
         Estimate { value, lo: ci.lo, hi: ci.hi }
     }

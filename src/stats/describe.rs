@@ -10,9 +10,13 @@ use crate::stats::bootstrap::{Bootstrap, Estimate, bootstrap_weighted};
 /// The table-2 layout of one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Describe {
+    /// Sample size.
     pub n: usize,
+    /// Smallest value.
     pub min: f64,
+    /// Largest value.
     pub max: f64,
+    /// Arithmetic mean.
     pub mean: f64,
     /// Standard deviation with the `n - 1` denominator (NaN for `n < 2`).
     pub sd: f64,
@@ -130,7 +134,9 @@ pub fn weighted_quantiles_sorted(sorted: &[f64], w: &[f64], probs: &[f64], out: 
 /// Bootstrap intervals for the mean, the sd and quantiles of one sample.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DescribeIntervals {
+    /// The mean with its interval.
     pub mean: Estimate,
+    /// The `n - 1` sd with its interval.
     pub sd: Estimate,
     /// `(p, estimate)` for each requested probability.
     pub quantiles: Vec<(f64, Estimate)>,

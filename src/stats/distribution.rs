@@ -14,9 +14,13 @@ use crate::stats::normal;
 /// A distribution of one input. Construct it with the checked constructors of its variants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Distribution {
+    /// A fixed value.
     Fixed(Fixed),
+    /// A uniform distribution.
     Uniform(Uniform),
+    /// A normal distribution.
     Normal(Normal),
+    /// A normal truncated to `mean +/- k sd` and a physical range.
     TruncatedNormal(TruncatedNormal),
 }
 
@@ -84,6 +88,7 @@ impl Fixed {
     pub fn new(field: &str, value: f64) -> Result<Self, InputError> {
         Ok(Fixed { value: finite(field, "value", value)? })
     }
+    /// The value.
     pub fn value(&self) -> f64 {
         self.value
     }
@@ -102,9 +107,11 @@ impl Uniform {
         }
         Ok(Uniform { low, high })
     }
+    /// The lower end.
     pub fn low(&self) -> f64 {
         self.low
     }
+    /// The upper end.
     pub fn high(&self) -> f64 {
         self.high
     }
@@ -115,9 +122,11 @@ impl Normal {
     pub fn new(field: &str, mean: f64, sd: f64) -> Result<Self, InputError> {
         Ok(Normal { mean: finite(field, "mean", mean)?, sd: positive_sd(field, sd)? })
     }
+    /// The mean.
     pub fn mean(&self) -> f64 {
         self.mean
     }
+    /// The standard deviation.
     pub fn sd(&self) -> f64 {
         self.sd
     }

@@ -30,7 +30,7 @@ pub fn sf(z: f64) -> f64 {
 /// The quantile `Phi^-1(p)` for `p` in [0, 1] (`-inf` at 0, `+inf` at 1, NaN outside).
 ///
 /// The upper half works on the exact complement `1 - p` (exact in floating point for
-/// `p >= 1/2`), so both tails are the lower-tail problem [`lower_tail_quantile`].
+/// `p >= 1/2`), so both tails are the same lower-tail problem.
 pub fn quantile(p: f64) -> f64 {
     if !(0.0..=1.0).contains(&p) {
         return f64::NAN;

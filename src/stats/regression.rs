@@ -15,6 +15,7 @@ use nalgebra::{DMatrix, DVector};
 pub struct Src {
     /// One per input; NaN for a constant input (left out of the fit).
     pub coefficients: Vec<f64>,
+    /// The R^2 of the linear fit on the inputs that vary.
     pub r2: f64,
 }
 

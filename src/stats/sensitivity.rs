@@ -9,9 +9,13 @@ use crate::stats::regression::src_from_correlation;
 /// Spearman, PRCC and SRC of each input (in input order) and R^2 of the linear fit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CorrelationSensitivity {
+    /// Spearman's rank correlation of each input with the output.
     pub spearman: Vec<Estimate>,
+    /// Partial rank correlation of each input with the output.
     pub prcc: Vec<Estimate>,
+    /// Standardized regression coefficient of each input.
     pub src: Vec<Estimate>,
+    /// R^2 of the linear fit behind the SRCs.
     pub r2: Estimate,
 }
 

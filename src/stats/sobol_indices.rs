@@ -136,7 +136,9 @@ pub fn sobol_indices(out: &SaltelliOutputs) -> SobolIndices {
 /// `S1` and `ST` of one input with their intervals (SALib's `S1`, `S1_conf`, ... as intervals).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SobolEstimate {
+    /// First-order index `S1` with its interval.
     pub s1: Estimate,
+    /// Total index `ST` with its interval.
     pub st: Estimate,
 }
 

@@ -29,7 +29,9 @@ pub struct VarianceSplit {
     pub groups: usize,
     /// Number of runs `N`.
     pub n: usize,
+    /// Mean square between groups `MSB`.
     pub ms_between: f64,
+    /// Mean square within groups `MSW`.
     pub ms_within: f64,
     /// Variance due to the parameters, `max(0, (MSB - MSW) / n0)`.
     pub parameter_var: f64,
@@ -44,9 +46,13 @@ pub struct VarianceSplit {
 /// The split with intervals.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VarianceSplitEstimate {
+    /// The point estimates.
     pub split: VarianceSplit,
+    /// Parameter variance with its interval.
     pub parameter_var: Estimate,
+    /// Placement variance with its interval.
     pub placement_var: Estimate,
+    /// Parameter share of the variance with its interval.
     pub parameter_fraction: Estimate,
 }
 
@@ -140,13 +146,17 @@ pub fn variance_split_bootstrap(group: &[usize], y: &[f64], cfg: &Bootstrap) -> 
 /// [`Sharing::Shared`]: crate::stats::design::Sharing::Shared
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CrossedSplit {
-    /// Parameter samples `a` and placements `b` used (the table is complete).
+    /// Parameter samples `a` used (the table is complete).
     pub params: usize,
+    /// Placements `b` used.
     pub placements: usize,
     /// Parameter samples dropped because some placement was missing.
     pub dropped: usize,
+    /// Variance due to the parameters `s2_P`.
     pub parameter_var: f64,
+    /// Variance due to the placement `s2_Q`.
     pub placement_var: f64,
+    /// Interaction (residual) variance `s2_PQ`.
     pub interaction_var: f64,
     /// `parameter_var / (parameter_var + placement_var + interaction_var)`.
     pub parameter_fraction: f64,
@@ -158,10 +168,15 @@ pub struct CrossedSplit {
 /// and placements are resampled independently, each drawn one keeping its whole row or column.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CrossedSplitEstimate {
+    /// The point estimates.
     pub split: CrossedSplit,
+    /// Parameter variance with its interval.
     pub parameter_var: Estimate,
+    /// Placement variance with its interval.
     pub placement_var: Estimate,
+    /// Interaction variance with its interval.
     pub interaction_var: Estimate,
+    /// Parameter share of the variance with its interval.
     pub parameter_fraction: Estimate,
 }
 

@@ -11,7 +11,9 @@ use crate::error::InputError;
 /// Which matrix of the Saltelli design a row belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Block {
+    /// The base matrix `A`.
     A,
+    /// The base matrix `B`.
     B,
     /// `A` with column `i` (0-based input position in the design) from `B`.
     AB(usize),
@@ -40,6 +42,7 @@ impl Block {
 /// A row's place in the Saltelli design.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct SaltelliLabel {
+    /// The matrix the row belongs to.
     pub block: Block,
     /// The sample index `j` in `0..N`, shared by `A_j`, `B_j` and every `AB_i,j`.
     pub sample: usize,
