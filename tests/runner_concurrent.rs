@@ -9,6 +9,7 @@ const STUDY: &str = r#"
 name = "shared"
 model = "noop"
 seed = 11
+claim_chunk = 3
 
 [design]
 kind = "mc"

@@ -22,8 +22,9 @@ x2 = { dist = "normal", mean = 10.0, sd = 2.0 }
 delay_s = 0.1
 "#;
 
-fn planned(root: &std::path::Path, out: &str) -> std::path::PathBuf {
-    write(root, "resume.toml", STUDY);
+/// Plans the study into `root/out`, claiming runs in chunks of `chunk`.
+fn planned(root: &std::path::Path, out: &str, chunk: u64) -> std::path::PathBuf {
+    write(root, "resume.toml", &format!("claim_chunk = {chunk}\n{STUDY}"));
     uq_ok(root, &["plan", "resume.toml", "--out", out]);
     root.join(out)
 }
@@ -43,11 +44,13 @@ fn claim_states(results: &std::path::Path) -> Vec<String> {
 #[test]
 fn sigkill_in_the_middle_then_resume_gives_the_uninterrupted_results() {
     let root = scratch("resume-kill");
-    let reference = planned(&root, "ref");
+    let reference = planned(&root, "ref", 4);
     uq_ok(&root, &["run", "ref", "--jobs", "2"]);
     assert_eq!(latest_rows(&reference).len(), 30);
 
-    let a = planned(&root, "a");
+    // Chunks of 4 runs: the killed worker leaves chunks partly recorded; the next takes them
+    // over and does only their missing runs.
+    let a = planned(&root, "a", 4);
     let mut child = spawn(&root, &["run", "a", "--jobs", "2", "--batch-rows", "3"]);
     wait_for_rows(&a, 6, Duration::from_secs(20));
     child.kill().unwrap(); // SIGKILL: no chance to clean up
@@ -71,10 +74,10 @@ fn sigkill_in_the_middle_then_resume_gives_the_uninterrupted_results() {
 #[test]
 fn ctrl_c_stops_cleanly_and_the_next_run_finishes_the_study() {
     let root = scratch("resume-sigint");
-    let reference = planned(&root, "ref");
+    let reference = planned(&root, "ref", 1);
     uq_ok(&root, &["run", "ref", "--jobs", "3"]);
 
-    let b = planned(&root, "b");
+    let b = planned(&root, "b", 1);
     let mut child = spawn(&root, &["run", "b", "--jobs", "2", "--batch-rows", "3"]);
     wait_for_rows(&b, 4, Duration::from_secs(20));
     signal(&child, "INT");

@@ -28,14 +28,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     index.refresh(&results.runs_dir())?;
     let claims = Claims::new(results.claims_dir(), Worker::this(), Duration::from_secs_f64(args.stale_after.max(0.0)));
     let now = unix_now();
+    // A running claim covers the runs of its chunk not yet recorded.
     let mut running = Vec::new();
     for c in read_all(&results.claims_dir())? {
-        let recorded = index.latest.get(&c.run_id).is_some_and(|r| r.attempt >= c.attempt);
-        if c.state == ClaimState::Running && !recorded {
-            running.push((claims.is_stale(&c), c));
+        let open = (c.run_id..c.run_id + c.n_runs).filter(|id| !index.latest.contains_key(id)).count() as u64;
+        if c.state == ClaimState::Running && open > 0 {
+            running.push((claims.is_stale(&c), open, c));
         }
     }
-    running.sort_by_key(|(_, c)| c.run_id);
+    running.sort_by_key(|(_, _, c)| c.run_id);
     let total = results.runs.len() as u64;
     let ok = index.n_ok();
     let failed = index.n_failed();
@@ -43,16 +44,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for r in index.latest.values().filter(|r| !r.is_ok()) {
         *by_status.entry(r.status.clone()).or_default() += 1;
     }
-    let claimed = running.iter().filter(|(stale, _)| !stale).count() as u64;
-    let stale = running.len() as u64 - claimed;
+    let claimed: u64 = running.iter().filter(|(stale, _, _)| !stale).map(|(_, open, _)| open).sum();
+    let stale: u64 = running.iter().filter(|(stale, _, _)| *stale).map(|(_, open, _)| open).sum();
     let pending = total.saturating_sub(ok + failed + claimed);
     let m = &results.manifest;
 
     if args.json {
         let claims: Vec<_> = running
             .iter()
-            .map(|(stale, c)| {
-                json!({"run_id": c.run_id, "host": c.host, "pid": c.pid, "attempt": c.attempt,
+            .map(|(stale, open, c)| {
+                json!({"first_run": c.run_id, "n_runs": c.n_runs, "unrecorded": open, "host": c.host, "pid": c.pid,
                        "since_s": now - c.started, "heartbeat_age_s": now - c.heartbeat, "stale": stale})
             })
             .collect();
@@ -68,13 +69,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!("  failed   {failed:>8}{}", if detail.is_empty() { String::new() } else { format!("  ({})", detail.join(", ")) });
     println!("  claimed  {claimed:>8}{}", if stale > 0 { format!("  (+ {stale} stale, to be taken over)") } else { String::new() });
     println!("  pending  {pending:>8}  (stale claims count as pending)");
-    for (stale, c) in running.iter().take(20) {
+    for (stale, open, c) in running.iter().take(20) {
+        let runs = if c.n_runs == 1 { format!("run {}", c.run_id) } else { format!("runs {}..{}", c.run_id, c.run_id + c.n_runs) };
         println!(
-            "    run {:>7}  {}:{}  attempt {}  since {:.0} s  heartbeat {:.0} s ago{}",
-            c.run_id,
+            "    {runs:<18} {open} unrecorded  {}:{}  since {:.0} s  heartbeat {:.0} s ago{}",
             c.host,
             c.pid,
-            c.attempt,
             now - c.started,
             now - c.heartbeat,
             if *stale { "  STALE" } else { "" }

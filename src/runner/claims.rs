@@ -1,20 +1,23 @@
 //! Atomic claims: how any number of `uq run` processes, on any machines sharing the results
 //! folder, agree on who runs what without a server.
 //!
-//! `claims/<run_id>` is one small JSON file, the run's lock and, once the run is recorded, its
-//! tombstone. Every change is a single atomic filesystem operation, so a reader never sees half a
+//! Runs are claimed in chunks of consecutive run ids, fixed at plan time (`claim_chunk` in the
+//! manifest: 1 for slow models, hundreds for fast ones, so 10^5 fast runs make a few hundred
+//! claims, not 10^5). `claims/<run_id>` (the chunk's first run) is one small JSON file, the
+//! chunk's lock and, once its runs are recorded, its tombstone. Every change is a single atomic filesystem operation, so a reader never sees half a
 //! claim and two workers never both win:
-//! - a free run is claimed by writing a private temporary file and hard-linking it to
+//! - a free chunk is claimed by writing a private temporary file and hard-linking it to
 //!   `claims/<run_id>`: `link` fails if the name exists, also on NFS (O_EXCL-free);
 //! - the owner refreshes its heartbeat, and finally marks the run `done`, by writing a temporary
 //!   file and renaming it over the claim;
 //! - a claim whose owner died (same host: its pid is gone; any host: no heartbeat for
-//!   `stale_after`), a released claim (Ctrl-C) and, with `--retry-failed`, a failed run are
-//!   *taken over*: the taker first creates the marker `claims/.<run_id>.g<generation>` with
+//!   `stale_after`), a released claim (Ctrl-C) and, with `--retry-failed`, a chunk with failed
+//!   runs are *taken over*: the taker first creates the marker `claims/.<run_id>.g<generation>` with
 //!   `create_new`; only one worker can ever create it for that generation, and it writes the claim
 //!   of the next generation. Markers are kept, so a generation is won at most once.
 //!
-//! Clocks only matter across hosts (heartbeats are Unix times): keep them in sync (NTP) to well
+//! Claims are not fsynced: they guard work, they are not results (part files are synced). Clocks
+//! only matter across hosts (heartbeats are Unix times): keep them in sync (NTP) to well
 //! under `stale_after`.
 
 use serde::{Deserialize, Serialize};
@@ -70,10 +73,12 @@ pub enum ClaimState {
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Claim {
+    /// The chunk's first run.
     pub run_id: u64,
+    /// The chunk's length.
+    pub n_runs: u64,
     pub state: ClaimState,
     pub generation: u64,
-    pub attempt: u64,
     pub host: String,
     pub pid: u32,
     #[serde(default)]
@@ -83,7 +88,7 @@ pub struct Claim {
     /// Unix seconds.
     pub started: f64,
     pub heartbeat: f64,
-    /// The recorded status once `done`.
+    /// Once `done`: `ok` if every run of the chunk is recorded `ok`, else `failed`.
     #[serde(default)]
     pub status: Option<String>,
 }
@@ -94,7 +99,8 @@ pub struct Held {
     pub run_id: u64,
     pub generation: u64,
     pub token: u64,
-    pub attempt: u64,
+    /// Won from a dead, released or done claim: some of its runs may be recorded already.
+    pub took_over: bool,
 }
 
 pub enum Acquire {
@@ -161,7 +167,6 @@ impl Claims {
         let tmp = self.tmp_path();
         let mut f = fs::File::create(&tmp)?;
         f.write_all(&serde_json::to_vec(claim).map_err(std::io::Error::other)?)?;
-        f.sync_all()?;
         Ok(tmp)
     }
 
@@ -171,13 +176,13 @@ impl Claims {
         fs::rename(&tmp, self.path(claim.run_id))
     }
 
-    fn fresh(&self, run_id: u64, generation: u64, attempt: u64) -> Claim {
+    fn fresh(&self, run_id: u64, n_runs: u64, generation: u64) -> Claim {
         let now = unix_now();
         Claim {
             run_id,
+            n_runs,
             state: ClaimState::Running,
             generation,
-            attempt,
             host: self.me.host.clone(),
             pid: self.me.pid,
             pidns: self.me.pidns.clone(),
@@ -203,25 +208,23 @@ impl Claims {
         unix_now() - c.heartbeat > self.stale_after.as_secs_f64()
     }
 
-    /// Tries to claim `run_id` for `attempt`. With `retry_of = Some(a)`, a run recorded as failed
-    /// at attempt `a` may be taken again.
-    pub fn acquire(&self, run_id: u64, attempt: u64, retry_of: Option<u64>) -> std::io::Result<Acquire> {
+    /// Tries to claim the chunk of `n_runs` runs from `run_id`. With `retry`, a chunk recorded
+    /// with failed runs may be taken again.
+    pub fn acquire(&self, run_id: u64, n_runs: u64, retry: bool) -> std::io::Result<Acquire> {
         for _ in 0..4 {
             let Some(current) = self.read(run_id)? else {
-                let claim = self.fresh(run_id, 0, attempt);
+                let claim = self.fresh(run_id, n_runs, 0);
                 let tmp = self.write_tmp(&claim)?;
                 let linked = fs::hard_link(&tmp, self.path(run_id));
                 let _ = fs::remove_file(&tmp);
                 match linked {
-                    Ok(()) => return Ok(Acquire::Got(held(&claim))),
+                    Ok(()) => return Ok(Acquire::Got(held(&claim, false))),
                     Err(e) if e.kind() == ErrorKind::AlreadyExists => continue,
                     Err(e) => return Err(e),
                 }
             };
             let takeable = match current.state {
-                ClaimState::Done => {
-                    retry_of == Some(current.attempt) && current.status.as_deref().is_some_and(|s| s != "ok")
-                }
+                ClaimState::Done => retry && current.status.as_deref().is_some_and(|s| s != "ok"),
                 ClaimState::Released => true,
                 ClaimState::Running => self.is_stale(&current),
             };
@@ -238,15 +241,14 @@ impl Claims {
                 }
                 Err(e) => return Err(e),
             }
-            let attempt = if current.state == ClaimState::Done { current.attempt + 1 } else { attempt.max(current.attempt) };
-            let claim = self.fresh(run_id, current.generation + 1, attempt);
+            let claim = self.fresh(run_id, n_runs, current.generation + 1);
             self.replace(&claim)?;
-            return Ok(Acquire::Got(held(&claim)));
+            return Ok(Acquire::Got(held(&claim, true)));
         }
         Ok(match self.read(run_id)? {
             Some(c) if c.state == ClaimState::Done => Acquire::Done(c),
             Some(c) => Acquire::Busy(c),
-            None => Acquire::Busy(self.fresh(run_id, 0, attempt)),
+            None => Acquire::Busy(self.fresh(run_id, n_runs, 0)),
         })
     }
 
@@ -267,12 +269,12 @@ impl Claims {
         }
     }
 
-    /// Marks the run recorded with `status` (after its part file is in place).
+    /// Marks the chunk recorded, `ok` or `failed` (after its part files are in place).
     pub fn mark_done(&self, h: &Held, status: &str) -> std::io::Result<()> {
         self.finish(h, ClaimState::Done, Some(status.to_string()))
     }
 
-    /// Gives the run back unfinished.
+    /// Gives the chunk back unfinished.
     pub fn release(&self, h: &Held) -> std::io::Result<()> {
         self.finish(h, ClaimState::Released, None)
     }
@@ -290,8 +292,8 @@ impl Claims {
     }
 }
 
-fn held(c: &Claim) -> Held {
-    Held { run_id: c.run_id, generation: c.generation, token: c.token, attempt: c.attempt }
+fn held(c: &Claim, took_over: bool) -> Held {
+    Held { run_id: c.run_id, generation: c.generation, token: c.token, took_over }
 }
 
 fn read_claim(path: &Path) -> std::io::Result<Option<Claim>> {

@@ -117,7 +117,7 @@ pub fn run(dir: &Path, opts: &RunOptions, cancel: &AtomicBool) -> anyhow::Result
             }
             if claimed == 0 {
                 // Everything left is held by other live workers: wait for them (or their death).
-                let poll = (opts.stale_after / 10).clamp(Duration::from_millis(100), Duration::from_secs(2));
+                let poll = (opts.stale_after / 60).clamp(Duration::from_millis(250), Duration::from_secs(1));
                 std::thread::sleep(poll);
             }
         }

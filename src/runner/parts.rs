@@ -18,6 +18,8 @@ pub struct Finished {
     pub output: RunOutput,
     pub wall_s: f64,
     pub attempt: u64,
+    /// When it started (a buffer is flushed once its oldest run started `batch_age` ago).
+    pub started: std::time::Instant,
 }
 
 /// Writes `rows` as one part file and returns its path.

@@ -1,6 +1,11 @@
-//! The work pool of one `uq run` process: N rayon workers claim runs, evaluate the model and
-//! hand finished runs to a buffer that becomes a part file; one housekeeping thread keeps the
-//! claims' heartbeats fresh, flushes a buffer that has waited long enough and draws progress.
+//! The work pool of one `uq run` process: N rayon workers claim chunks of runs, evaluate the
+//! model and hand finished runs to a buffer that becomes a part file; one housekeeping thread
+//! keeps the claims' heartbeats fresh, flushes a buffer that has waited long enough and draws
+//! progress.
+//!
+//! A chunk's claim is settled only once every run it started is in a part file: `done` if all
+//! its runs are recorded, `released` if some were left (Ctrl-C, `--max-runs`), so whoever takes it
+//! next never redoes a recorded run.
 
 use super::claims::{Acquire, Claims, Held};
 use super::parts::{write_part, Finished, PartIndex};
@@ -9,6 +14,7 @@ use super::RunOptions;
 use crate::model::{Model, RunContext, RunInputs, RunOutput, Status};
 use crate::study::Results;
 use std::collections::{HashMap, HashSet};
+use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -22,6 +28,15 @@ struct Buffer {
     oldest: Option<Instant>,
 }
 
+/// A chunk this process holds: its runs still to be written, and whether it gave some up.
+struct HeldChunk {
+    held: Held,
+    outstanding: usize,
+    abandoned: bool,
+    /// Still being worked on by its worker (no more runs will be added once false).
+    open: bool,
+}
+
 pub(super) struct Pool<'a> {
     pub results: &'a Results,
     pub model: &'a dyn Model,
@@ -31,10 +46,11 @@ pub(super) struct Pool<'a> {
     pub cancel: &'a AtomicBool,
     pub progress: Progress,
     pub cache_dir: PathBuf,
-    held: Mutex<HashMap<u64, Held>>,
+    chunk: u64,
+    held: Mutex<HashMap<u64, HeldChunk>>,
     buffer: Mutex<Buffer>,
     pub index: Mutex<PartIndex>,
-    /// Runs this process need not look at again (recorded by anyone, as far as we are concerned).
+    /// Chunks this process need not look at again.
     finished: Mutex<HashSet<u64>>,
     /// Run id -> the failed attempt that `--retry-failed` redoes.
     pub retry_of: HashMap<u64, u64>,
@@ -69,6 +85,7 @@ impl<'a> Pool<'a> {
             cancel,
             progress,
             cache_dir: results.dir.join("cache"),
+            chunk: results.manifest.claim_chunk.max(1),
             held: Mutex::default(),
             buffer: Mutex::default(),
             index: Mutex::new(index),
@@ -114,74 +131,133 @@ impl<'a> Pool<'a> {
         }
     }
 
-    /// The runs (indices into the plan) this process still has to see through.
-    pub fn todo(&self) -> Vec<usize> {
+    /// The plan indices of the chunk starting at `first`.
+    fn chunk_range(&self, first: u64) -> Range<usize> {
+        let n = self.results.runs.len();
+        (first as usize).min(n)..((first + self.chunk) as usize).min(n)
+    }
+
+    /// Whether this process has work in run `i`: never recorded, or a failed run to retry.
+    fn needs_work(&self, index: &PartIndex, i: usize) -> bool {
+        let id = self.results.runs[i].run_id;
+        match (index.latest.get(&id), self.retry_of.get(&id)) {
+            (None, _) => true,
+            (Some(rec), Some(&a)) => rec.attempt == a && !rec.is_ok(),
+            (Some(_), None) => false,
+        }
+    }
+
+    /// The chunks (first run ids) this process still has to see through.
+    pub fn todo(&self) -> Vec<u64> {
         let index = self.index.lock().unwrap();
         let finished = self.finished.lock().unwrap();
-        self.results
-            .runs
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| !finished.contains(&r.run_id))
-            .filter(|(_, r)| match (index.latest.get(&r.run_id), self.retry_of.get(&r.run_id)) {
-                (None, _) => true,
-                (Some(rec), Some(&a)) => rec.attempt == a && !rec.is_ok(),
-                (Some(_), None) => false,
-            })
-            .map(|(i, _)| i)
+        (0..self.results.runs.len() as u64)
+            .step_by(self.chunk as usize)
+            .filter(|first| !finished.contains(first))
+            .filter(|&first| self.chunk_range(first).any(|i| self.needs_work(&index, i)))
             .collect()
     }
 
-    /// One pass of every worker over `todo`; returns how many runs this pass claimed.
-    pub fn pass(&self, pool: &rayon::ThreadPool, todo: &[usize]) -> u64 {
+    /// One pass of every worker over `todo`; returns how many chunks this pass claimed.
+    pub fn pass(&self, pool: &rayon::ThreadPool, todo: &[u64]) -> u64 {
         let cursor = AtomicUsize::new(0);
         let claimed = AtomicU64::new(0);
         pool.broadcast(|_| self.worker(todo, &cursor, &claimed));
         claimed.load(Ordering::Relaxed)
     }
 
-    fn worker(&self, todo: &[usize], cursor: &AtomicUsize, claimed: &AtomicU64) {
+    fn worker(&self, todo: &[u64], cursor: &AtomicUsize, claimed: &AtomicU64) {
         while !self.stopping() {
-            let i = cursor.fetch_add(1, Ordering::Relaxed);
-            let Some(&k) = todo.get(i) else { break };
-            let run = &self.results.runs[k];
-            if let Some(max) = self.opts.max_runs {
-                if self.started_here.fetch_add(1, Ordering::SeqCst) >= max {
-                    self.started_here.fetch_sub(1, Ordering::SeqCst);
-                    self.limit_reached.store(true, Ordering::Relaxed);
-                    break;
-                }
-            }
-            let unreserve = || {
-                if self.opts.max_runs.is_some() {
-                    self.started_here.fetch_sub(1, Ordering::SeqCst);
-                }
-            };
-            let retry_of = self.retry_of.get(&run.run_id).copied();
-            let attempt = retry_of.map_or(1, |a| a + 1);
-            match self.claims.acquire(run.run_id, attempt, retry_of) {
+            let Some(&first) = todo.get(cursor.fetch_add(1, Ordering::Relaxed)) else { break };
+            let range = self.chunk_range(first);
+            let retry = range.clone().any(|i| self.retry_of.contains_key(&self.results.runs[i].run_id));
+            match self.claims.acquire(first, range.len() as u64, retry) {
                 Ok(Acquire::Got(h)) => {
                     claimed.fetch_add(1, Ordering::Relaxed);
-                    self.held.lock().unwrap().insert(run.run_id, h);
-                    self.execute(k, h);
+                    self.work_on(first, range, h);
                 }
-                Ok(Acquire::Busy(_)) => unreserve(),
-                Ok(Acquire::Done(c)) => {
-                    unreserve();
-                    let status = c.status.unwrap_or_else(|| "failed".into());
-                    self.index.lock().unwrap().record(run.run_id, c.attempt, &status);
-                    self.finished.lock().unwrap().insert(run.run_id);
+                Ok(Acquire::Busy(_)) => {}
+                Ok(Acquire::Done(_)) => {
+                    self.finished.lock().unwrap().insert(first);
                 }
-                Err(e) => {
-                    unreserve();
-                    self.fail(anyhow::Error::from(e).context(format!("claiming run {}", run.run_id)));
-                }
+                Err(e) => self.fail(anyhow::Error::from(e).context(format!("claiming the runs from {first}"))),
             }
         }
     }
 
-    fn execute(&self, k: usize, h: Held) {
-        let run = &self.results.runs[k];
+    fn work_on(&self, first: u64, range: Range<usize>, h: Held) {
+        if h.took_over {
+            // A predecessor may have recorded some of these runs after we last looked.
+            if let Err(e) = self.index.lock().unwrap().refresh(&self.results.runs_dir()) {
+                return self.fail(e.context("re-reading part files"));
+            }
+        }
+        let todo: Vec<usize> = {
+            let index = self.index.lock().unwrap();
+            range.filter(|&i| self.needs_work(&index, i)).collect()
+        };
+        self.held
+            .lock()
+            .unwrap()
+            .insert(first, HeldChunk { held: h, outstanding: todo.len(), abandoned: false, open: true });
+        for &i in &todo {
+            let reserved = match self.opts.max_runs {
+                Some(max) if self.started_here.fetch_add(1, Ordering::SeqCst) >= max => {
+                    self.limit_reached.store(true, Ordering::Relaxed);
+                    false
+                }
+                _ => true,
+            };
+            if !reserved || self.cancel.load(Ordering::Relaxed) || self.failed_flag.load(Ordering::Relaxed) {
+                self.give_up_one(first);
+                continue;
+            }
+            match self.execute(i) {
+                Some(finished) => self.push(finished),
+                None => self.give_up_one(first),
+            }
+        }
+        let settle = {
+            let mut held = self.held.lock().unwrap();
+            let c = held.get_mut(&first).expect("held until settled");
+            c.open = false;
+            c.outstanding == 0
+        };
+        if settle {
+            self.settle(first);
+        }
+    }
+
+    fn give_up_one(&self, first: u64) {
+        let mut held = self.held.lock().unwrap();
+        let c = held.get_mut(&first).expect("held until settled");
+        c.outstanding -= 1;
+        c.abandoned = true;
+    }
+
+    /// Marks a fully written chunk `done` (or `released` if it gave runs up) and forgets it.
+    fn settle(&self, first: u64) {
+        let Some(c) = self.held.lock().unwrap().remove(&first) else { return };
+        let result = if c.abandoned {
+            self.claims.release(&c.held)
+        } else {
+            let index = self.index.lock().unwrap();
+            let all_ok = self
+                .chunk_range(first)
+                .all(|i| index.latest.get(&self.results.runs[i].run_id).is_some_and(|r| r.is_ok()));
+            drop(index);
+            self.finished.lock().unwrap().insert(first);
+            self.claims.mark_done(&c.held, if all_ok { "ok" } else { "failed" })
+        };
+        if let Err(e) = result {
+            self.fail(anyhow::Error::from(e).context(format!("settling the claim of runs from {first}")));
+        }
+    }
+
+    /// Runs the model on plan row `i`; `None` if Ctrl-C stopped it (it is then given back).
+    fn execute(&self, i: usize) -> Option<Finished> {
+        let run = &self.results.runs[i];
+        let attempt = self.index.lock().unwrap().latest.get(&run.run_id).map_or(1, |r| r.attempt + 1);
         self.running.fetch_add(1, Ordering::Relaxed);
         let start = Instant::now();
         let ctx = RunContext {
@@ -200,14 +276,8 @@ impl<'a> Pool<'a> {
         });
         let wall = start.elapsed();
         self.running.fetch_sub(1, Ordering::Relaxed);
-
         if self.cancel.load(Ordering::Relaxed) && output.status == Status::Timeout {
-            // Stopped by Ctrl-C, not by the run itself: give it back for next time.
-            if let Err(e) = self.claims.release(&h) {
-                self.fail(e.into());
-            }
-            self.held.lock().unwrap().remove(&run.run_id);
-            return;
+            return None; // stopped by Ctrl-C, not by itself: redone next time
         }
         if let Some(limit) = self.opts.run_timeout {
             if wall > limit && output.status == Status::Ok {
@@ -219,10 +289,13 @@ impl<'a> Pool<'a> {
                 );
             }
         }
-        let finished = Finished { run: run.clone(), output, wall_s: wall.as_secs_f64(), attempt: h.attempt };
+        Some(Finished { run: run.clone(), output, wall_s: wall.as_secs_f64(), attempt, started: start })
+    }
+
+    fn push(&self, finished: Finished) {
         let due = {
             let mut b = self.buffer.lock().unwrap();
-            b.oldest = Some(b.oldest.map_or(start, |t| t.min(start)));
+            b.oldest = Some(b.oldest.map_or(finished.started, |t| t.min(finished.started)));
             b.rows.push(finished);
             self.due(&b)
         };
@@ -235,9 +308,13 @@ impl<'a> Pool<'a> {
         b.rows.len() >= self.opts.batch_rows || b.oldest.is_some_and(|t| t.elapsed() >= self.opts.batch_age)
     }
 
-    /// Writes the buffered runs as one part file (if due, or always with `force`), then marks
-    /// their claims done. Runs whose claim was taken over meanwhile are dropped: their new owner
-    /// records them.
+    fn chunk_of(&self, run_id: u64) -> u64 {
+        run_id / self.chunk * self.chunk
+    }
+
+    /// Writes the buffered runs as one part file (if due, or always with `force`), then settles
+    /// the chunks that are complete. Runs of a chunk whose claim was taken over meanwhile are
+    /// dropped: its new owner records them.
     pub fn flush(&self, force: bool) {
         let rows = {
             let mut b = self.buffer.lock().unwrap();
@@ -247,20 +324,24 @@ impl<'a> Pool<'a> {
             b.oldest = None;
             std::mem::take(&mut b.rows)
         };
-        let held: Vec<(Finished, Held)> = {
-            let map = self.held.lock().unwrap();
-            rows.into_iter().filter_map(|f| map.get(&f.run.run_id).copied().map(|h| (f, h))).collect()
+        let mut chunks: Vec<u64> = rows.iter().map(|f| self.chunk_of(f.run.run_id)).collect();
+        chunks.dedup();
+        let lost: HashSet<u64> = {
+            let held = self.held.lock().unwrap();
+            chunks.iter().copied().filter(|c| held.get(c).is_none_or(|h| !self.claims.owns(&h.held))).collect()
         };
-        let (mut kept, lost): (Vec<_>, Vec<_>) = held.into_iter().partition(|(_, h)| self.claims.owns(h));
-        for (f, _) in &lost {
+        let (mut kept, dropped): (Vec<Finished>, Vec<Finished>) =
+            rows.into_iter().partition(|f| !lost.contains(&self.chunk_of(f.run.run_id)));
+        for f in &dropped {
             self.progress.run_failed(f.run.run_id, "dropped", "its claim was taken over by another worker");
-            self.held.lock().unwrap().remove(&f.run.run_id);
+        }
+        for c in &lost {
+            self.held.lock().unwrap().remove(c);
         }
         if kept.is_empty() {
             return;
         }
-        kept.sort_by_key(|(f, _)| f.run.run_id);
-        let rows: Vec<Finished> = kept.iter().map(|(f, _)| f.clone()).collect();
+        kept.sort_by_key(|f| f.run.run_id);
         let worker = self.claims.worker();
         let seq = self.part_seq.fetch_add(1, Ordering::Relaxed);
         if let Err(e) = write_part(
@@ -270,35 +351,42 @@ impl<'a> Pool<'a> {
             &worker.id(),
             &worker.file_tag(),
             seq,
-            &rows,
+            &kept,
         ) {
-            self.fail(e.context("writing a part file"));
-            return;
+            return self.fail(e.context("writing a part file"));
         }
         self.parts_written.fetch_add(1, Ordering::Relaxed);
-        for (f, h) in &kept {
-            let status = f.output.status.as_str();
-            if let Err(e) = self.claims.mark_done(h, status) {
-                self.fail(anyhow::Error::from(e).context(format!("marking run {} done", f.run.run_id)));
+        let mut settle = Vec::new();
+        {
+            let mut index = self.index.lock().unwrap();
+            let mut held = self.held.lock().unwrap();
+            for f in &kept {
+                index.record(f.run.run_id, f.attempt, f.output.status.as_str());
+                let first = self.chunk_of(f.run.run_id);
+                if let Some(c) = held.get_mut(&first) {
+                    c.outstanding -= 1;
+                    if c.outstanding == 0 && !c.open {
+                        settle.push(first);
+                    }
+                }
             }
-            self.held.lock().unwrap().remove(&f.run.run_id);
-            self.index.lock().unwrap().record(f.run.run_id, f.attempt, status);
-            self.finished.lock().unwrap().insert(f.run.run_id);
-            self.finished_here.fetch_add(1, Ordering::Relaxed);
-            if f.output.status != Status::Ok {
-                self.progress.run_failed(f.run.run_id, status, &f.output.message);
-            }
+        }
+        self.finished_here.fetch_add(kept.len() as u64, Ordering::Relaxed);
+        for f in kept.iter().filter(|f| f.output.status != Status::Ok) {
+            self.progress.run_failed(f.run.run_id, f.output.status.as_str(), &f.output.message);
+        }
+        for first in settle {
+            self.settle(first);
         }
     }
 
     /// Refreshes the heartbeat of every claim this process holds.
     pub fn heartbeat(&self) {
-        let held: Vec<Held> = self.held.lock().unwrap().values().copied().collect();
+        let held: Vec<Held> = self.held.lock().unwrap().values().map(|c| c.held).collect();
         for h in held {
-            match self.claims.heartbeat(&h) {
-                Ok(true) => {}
-                Ok(false) => {} // taken over: `flush` drops the run when it is finished
-                Err(e) => self.fail(anyhow::Error::from(e).context("refreshing a claim's heartbeat")),
+            // A claim taken over meanwhile (false) is dropped by `flush`.
+            if let Err(e) = self.claims.heartbeat(&h) {
+                self.fail(anyhow::Error::from(e).context("refreshing a claim's heartbeat"));
             }
         }
     }

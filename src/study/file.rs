@@ -89,6 +89,8 @@ struct RawStudy {
     dynamic_exceeds_static: FrictionPolicy,
     #[serde(default)]
     validation: Option<toml::Value>,
+    #[serde(default)]
+    claim_chunk: Option<u64>,
 }
 
 /// A validated study.
@@ -109,6 +111,9 @@ pub struct Study {
     pub friction_policy: FrictionPolicy,
     /// Kept as written; `uq summarize` interprets it.
     pub validation: Option<toml::Value>,
+    /// Runs per claim, if the study sets it (else the model's default, see
+    /// [`super::registry::claim_chunk`]). Changes how work is shared, never a result.
+    pub claim_chunk: Option<u64>,
 }
 
 impl Study {
@@ -230,6 +235,9 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     if d.replicates == 0 {
         return Err(InputError::new("design.replicates", "replicates must be at least 1"));
     }
+    if raw.claim_chunk == Some(0) {
+        return Err(InputError::new("claim_chunk", "0 is outside the allowed range [1, inf)"));
+    }
     if raw.dynamic_exceeds_static == FrictionPolicy::Resample && d.kind != DesignKind::Mc {
         return Err(InputError::new(
             "dynamic_exceeds_static",
@@ -250,6 +258,7 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
         inputs,
         friction_policy: raw.dynamic_exceeds_static,
         validation: raw.validation,
+        claim_chunk: raw.claim_chunk,
     })
 }
 

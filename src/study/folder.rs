@@ -39,6 +39,9 @@ pub struct Manifest {
     pub primary_outputs: Vec<String>,
     pub n_samples: u64,
     pub n_runs: u64,
+    /// Runs per claim: `claims/<k * claim_chunk>` covers runs `k * claim_chunk ..` (the last
+    /// chunk may be shorter).
+    pub claim_chunk: u64,
     pub code_version: String,
     /// How many samples the `dynamic <= static` policy changed, per contact type.
     pub friction: Vec<FrictionNote>,
@@ -80,6 +83,9 @@ pub fn write_plan(study: &Study, plan: &Plan, dir: &Path) -> anyhow::Result<Plan
         primary_outputs: model.primary_outputs(),
         n_samples: plan.n_samples,
         n_runs: plan.runs.len() as u64,
+        claim_chunk: study
+            .claim_chunk
+            .unwrap_or_else(|| super::registry::claim_chunk(super::registry::entry(&study.model).expect("validated"), plan.runs.len() as u64)),
         code_version: crate::CODE_VERSION.to_string(),
         friction: plan.friction.clone(),
     };

@@ -10,6 +10,8 @@ use std::path::Path;
 pub struct ModelEntry {
     pub name: &'static str,
     pub needs_scene: bool,
+    /// A run takes well under a millisecond: runs are claimed and written in large chunks.
+    pub fast: bool,
     pub about: &'static str,
     pub build: fn(Option<&Path>) -> anyhow::Result<Box<dyn Model>>,
 }
@@ -22,18 +24,21 @@ pub const MODELS: &[ModelEntry] = &[
     ModelEntry {
         name: "ishigami",
         needs_scene: false,
+        fast: true,
         about: "Ishigami function y = sin x1 + a sin^2 x2 + b x3^4 sin x1 (a = 7, b = 0.1 unless given)",
         build: |_| Ok(Box::new(Ishigami::default())),
     },
     ModelEntry {
         name: "sobol-g",
         needs_scene: false,
+        fast: true,
         about: "Sobol G function of x1..x6 with a = 78, 12, 0.5, 2, 97, 33",
         build: |_| Ok(Box::new(SobolG::new(SOBOL_G_COEFFICIENTS.to_vec())?)),
     },
     ModelEntry {
         name: "repose-box",
         needs_scene: true,
+        fast: false,
         about: "the DEM repose box of the scene file: angle of repose",
         build: |_| {
             anyhow::bail!("the repose-box model is not in this build yet (it lands with the scene work, src/model/repose.rs)")
@@ -42,6 +47,7 @@ pub const MODELS: &[ModelEntry] = &[
     ModelEntry {
         name: "noop",
         needs_scene: false,
+        fast: true,
         about: "does nothing (y = sum of inputs, u from the seed): the runner's own overhead",
         build: |_| Ok(Box::new(Noop)),
     },
@@ -54,6 +60,13 @@ pub fn entry(name: &str) -> Result<&'static ModelEntry, InputError> {
         let hint = nearest(name, names.iter().copied()).map(|n| format!("; did you mean {n}?")).unwrap_or_default();
         InputError::new("model", format!("unknown model {name:?}{hint} (known: {})", names.join(", ")))
     })
+}
+
+/// Runs per claim for a study of `n_runs` runs of this model: one for a slow model (a worker
+/// never sits on runs another could start), ~256 chunks for a fast one (claims cost a few file
+/// operations each, a fast run much less).
+pub fn claim_chunk(entry: &ModelEntry, n_runs: u64) -> u64 {
+    if entry.fast { (n_runs / 256).clamp(1, 1024) } else { 1 }
 }
 
 /// Builds the model a study names.
