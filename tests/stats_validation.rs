@@ -18,6 +18,8 @@ fn area_metric_by_hand() {
     assert!((area_metric(&[0.0], &u) - 0.5).abs() < 1e-15);
     // two points at -1 and 1 against the same: each half contributes int_0^1 |1/2 - (x+1)/2| = 1/4
     assert!((area_metric(&[-1.0, 1.0], &u) - 0.5).abs() < 1e-15);
+    // nothing to compare
+    assert!(area_metric(&[], &u).is_nan() && area_metric_empirical(&[1.0], &[]).is_nan());
 }
 
 /// A stratified sample of N(0, 1) (quantiles at (i - 1/2)/n) against analytic normals:

@@ -16,8 +16,11 @@ fn sorted(x: &[f64]) -> Vec<f64> {
     s
 }
 
-/// The area between the empirical CDFs of `sim` and `reference` (both non-empty).
+/// The area between the empirical CDFs of `sim` and `reference` (NaN if either is empty).
 pub fn area_metric_empirical(sim: &[f64], reference: &[f64]) -> f64 {
+    if sim.is_empty() || reference.is_empty() {
+        return f64::NAN;
+    }
     let (s, r) = (sorted(sim), sorted(reference));
     let (ns, nr) = (s.len() as f64, r.len() as f64);
     let (mut i, mut j) = (0, 0);
@@ -43,8 +46,11 @@ pub fn area_metric_empirical(sim: &[f64], reference: &[f64]) -> f64 {
     area
 }
 
-/// The area between the empirical CDF of `sim` (non-empty) and the CDF of `reference`.
+/// The area between the empirical CDF of `sim` and the CDF of `reference` (NaN if `sim` is empty).
 pub fn area_metric(sim: &[f64], reference: &Distribution) -> f64 {
+    if sim.is_empty() {
+        return f64::NAN;
+    }
     let steps = Steps::new(sim, reference);
     steps.area(&vec![1.0; steps.x.len()], reference)
 }
@@ -53,6 +59,9 @@ pub fn area_metric(sim: &[f64], reference: &Distribution) -> f64 {
 /// reference is taken as known). The reference is evaluated at the sorted runs once; a resample
 /// then costs `O(n)` arithmetic plus one quantile per crossing of the two CDFs.
 pub fn bootstrap_area_metric(sim: &[f64], reference: &Distribution, cfg: &Bootstrap) -> Estimate {
+    if sim.is_empty() {
+        return Estimate { value: f64::NAN, lo: f64::NAN, hi: f64::NAN };
+    }
     let steps = Steps::new(sim, reference);
     let value = steps.area(&vec![1.0; steps.x.len()], reference);
     let ci = bootstrap_weighted(steps.x.len(), 1, cfg, |w, out| out[0] = steps.area(w, reference));

@@ -30,7 +30,7 @@ pub struct Fixed {
     value: f64,
 }
 
-/// Uniform on `[low, high)`.
+/// Uniform between `low` and `high`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Uniform {
     low: f64,
@@ -95,7 +95,7 @@ impl Fixed {
 }
 
 impl Uniform {
-    /// Uniform on `[low, high)`; both finite, `low < high`.
+    /// Uniform between `low` and `high`; both finite, `low < high`.
     pub fn new(field: &str, low: f64, high: f64) -> Result<Self, InputError> {
         let low = finite(field, "low", low)?;
         let high = finite(field, "high", high)?;

@@ -56,6 +56,14 @@ pub struct VarianceSplitEstimate {
     pub parameter_fraction: Estimate,
 }
 
+/// The distinct ids, ascending.
+fn distinct(ids: &[usize]) -> Vec<usize> {
+    let mut u = ids.to_vec();
+    u.sort_unstable();
+    u.dedup();
+    u
+}
+
 /// Per group: size, mean, within sum of squares.
 struct Groups {
     size: Vec<f64>,
@@ -65,24 +73,21 @@ struct Groups {
 
 impl Groups {
     fn new(group: &[usize], y: &[f64]) -> Groups {
-        let g = group.iter().map(|&g| g + 1).max().unwrap_or(0);
+        // ids may be anything: number the groups present in id order
+        let ids = distinct(group);
+        let g = ids.len();
         let (mut size, mut sum) = (vec![0.0; g], vec![0.0; g]);
-        for (&k, &v) in group.iter().zip(y) {
+        let slot: Vec<usize> = group.iter().map(|id| ids.binary_search(id).expect("id is present")).collect();
+        for (&k, &v) in slot.iter().zip(y) {
             size[k] += 1.0;
             sum[k] += v;
         }
-        // groups absent from the data are dropped
         let mean: Vec<f64> = sum.iter().zip(&size).map(|(s, n)| s / n).collect();
         let mut ss = vec![0.0; g];
-        for (&k, &v) in group.iter().zip(y) {
+        for (&k, &v) in slot.iter().zip(y) {
             ss[k] += (v - mean[k]) * (v - mean[k]);
         }
-        let present: Vec<usize> = (0..g).filter(|&k| size[k] > 0.0).collect();
-        Groups {
-            size: present.iter().map(|&k| size[k]).collect(),
-            mean: present.iter().map(|&k| mean[k]).collect(),
-            ss: present.iter().map(|&k| ss[k]).collect(),
-        }
+        Groups { size, mean, ss }
     }
 
     /// The split when group `g` is counted `w[g]` times (each copy a distinct group).
@@ -190,13 +195,7 @@ struct Table {
 
 impl Table {
     fn new(param: &[usize], placement: &[usize], y: &[f64]) -> Table {
-        let compact = |ids: &[usize]| {
-            let mut u: Vec<usize> = ids.to_vec();
-            u.sort_unstable();
-            u.dedup();
-            u
-        };
-        let (rows, cols) = (compact(param), compact(placement));
+        let (rows, cols) = (distinct(param), distinct(placement));
         let (a, b) = (rows.len(), cols.len());
         let mut cells = vec![f64::NAN; a * b];
         for ((p, q), v) in param.iter().zip(placement).zip(y) {
