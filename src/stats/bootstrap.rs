@@ -99,8 +99,9 @@ pub fn bootstrap_weighted(
     replicates.iter_mut().map(|rep| percentile_interval(rep, cfg.level)).collect()
 }
 
-/// Bootstraps any statistic of a sample: each resample is materialised and passed to `stat`.
-/// Use [`bootstrap_weighted`] when the statistic accepts weights (no copy per resample).
+/// Bootstraps any statistic of a sample: each resample is materialised (grouped by item, not in
+/// draw order, which a statistic of a sample cannot see) and passed to `stat`. Use
+/// [`bootstrap_weighted`] when the statistic accepts weights (no copy per resample).
 pub fn bootstrap(data: &[f64], cfg: &Bootstrap, stat: impl Fn(&[f64]) -> f64) -> Interval {
     let mut buffer = Vec::with_capacity(data.len());
     bootstrap_weighted(data.len(), 1, cfg, |w, out| {
