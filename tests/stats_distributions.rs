@@ -129,6 +129,8 @@ fn cdf_integral_is_the_antiderivative_of_the_cdf() {
         Distribution::from(Uniform::new("u", -1.0, 3.0).unwrap()),
         Distribution::from(Normal::new("n", 1.0, 2.0).unwrap()),
         Distribution::from(TruncatedNormal::new("t", 0.9, 0.1, 3.0, (0.0, 1.0)).unwrap()),
+        // one-sided: no lower bound at all
+        Distribution::from(TruncatedNormal::new("t", 0.9, 0.1, f64::INFINITY, (f64::NEG_INFINITY, 1.0)).unwrap()),
     ];
     for d in ds {
         let (a, b) = (d.mean() - 5.0 * d.sd(), d.mean() + 5.0 * d.sd());

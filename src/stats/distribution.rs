@@ -237,9 +237,9 @@ impl TruncatedNormal {
     /// with `I` the antiderivative of `Phi`.
     fn cdf_integral_inside(&self, x: f64) -> f64 {
         let z = (x - self.mean) / self.sd;
-        (self.sd * (normal::cdf_integral(z) - normal::cdf_integral(self.alpha))
-            - (x - self.lower) * normal::cdf(self.alpha))
-            / self.mass
+        // with no lower bound Phi(alpha) = 0 and the term vanishes (not inf * 0)
+        let below = if self.lower.is_finite() { (x - self.lower) * normal::cdf(self.alpha) } else { 0.0 };
+        (self.sd * (normal::cdf_integral(z) - normal::cdf_integral(self.alpha)) - below) / self.mass
     }
 
     fn moments(&self) -> (f64, f64) {
