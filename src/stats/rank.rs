@@ -11,25 +11,22 @@ pub fn ranks(x: &[f64]) -> Vec<f64> {
 /// cost `O(n)`.
 #[derive(Debug, Clone)]
 pub struct RankOrder {
-    /// Indices of `x` in ascending order of value.
-    order: Vec<usize>,
-    /// `order[runs[t]..runs[t + 1]]` are the indices of the `t`-th group of equal values.
-    runs: Vec<usize>,
+    /// Indices of `x` in ascending order of value (`u32` halves the memory the scan streams).
+    order: Vec<u32>,
+    /// `tied[k]`: whether `order[k]` has the same value as `order[k + 1]`.
+    tied: Vec<bool>,
 }
 
 impl RankOrder {
-    /// Sorts `x` (NaN sorts last; rank finite values only).
+    /// Sorts `x` (NaN sorts last; rank finite values only). At most `u32::MAX` values.
     pub fn new(x: &[f64]) -> Self {
-        let mut order: Vec<usize> = (0..x.len()).collect();
-        order.sort_unstable_by(|&a, &b| x[a].total_cmp(&x[b]));
-        let mut runs = vec![0];
-        for k in 1..order.len() {
-            if x[order[k]] != x[order[k - 1]] {
-                runs.push(k);
-            }
-        }
-        runs.push(order.len());
-        RankOrder { order, runs }
+        assert!(x.len() <= u32::MAX as usize, "too many values to rank");
+        let mut order: Vec<u32> = (0..x.len() as u32).collect();
+        order.sort_unstable_by(|&a, &b| x[a as usize].total_cmp(&x[b as usize]));
+        let tied = (0..order.len())
+            .map(|k| k + 1 < order.len() && x[order[k] as usize] == x[order[k + 1] as usize])
+            .collect();
+        RankOrder { order, tied }
     }
 
     /// The mid-ranks of the resample that holds item `i` `w[i]` times, written to `out[i]`: every
@@ -37,14 +34,21 @@ impl RankOrder {
     /// tie group plus `(group weight + 1) / 2`. With all weights 1 these are the ordinary mid-ranks.
     pub fn weighted_ranks(&self, w: &[f64], out: &mut [f64]) {
         let mut below = 0.0;
-        for run in self.runs.windows(2) {
-            let members = &self.order[run[0]..run[1]];
-            let weight: f64 = members.iter().map(|&i| w[i]).sum();
+        let mut start = 0;
+        while start < self.order.len() {
+            // the tie group order[start..=end]; almost always a single item
+            let mut end = start;
+            let mut weight = w[self.order[start] as usize];
+            while self.tied[end] {
+                end += 1;
+                weight += w[self.order[end] as usize];
+            }
             let rank = below + 0.5 * (weight + 1.0);
-            for &i in members {
-                out[i] = rank;
+            for &i in &self.order[start..=end] {
+                out[i as usize] = rank;
             }
             below += weight;
+            start = end + 1;
         }
     }
 }
