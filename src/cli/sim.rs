@@ -136,7 +136,7 @@ fn text_report(args: &Args, o: &Outcome) -> String {
     s += &format!("status     {}{}\n", o.status.as_str(), if o.message.is_empty() { String::new() } else { format!(": {}", o.message) });
     s += &format!("angle      {} (study's method: highest centre to toe)\n", deg(o.study.map(|a| a.angle_deg)));
     s += &format!("angle fit  {} (line fitted to the free surface)\n", deg(o.fit.as_ref().map(|f| f.angle_deg)));
-    s += &format!("particles  {} in the box, {} removed\n", o.n_in_box, o.n_removed);
+    s += &format!("particles  {} in the box, {} removed (settled fill {:.4} m high)\n", o.n_in_box, o.n_removed, o.settled_height_m);
     s += &format!(
         "simulated  {:.3} s settle{} + {:.3} s discharge, {} steps, dt {:.4e} s (critical {:.4e} s)\n",
         o.settle_sim_s,

@@ -175,6 +175,9 @@ pub struct Outcome {
     /// original's, and not spent by this run).
     pub settle_reused: bool,
     pub max_overlap_ratio: f64,
+    /// Height of the settled fill (top of its highest particle) [m]: the slope of a heap whose
+    /// crest stays below it is at most atan(height / box length).
+    pub settled_height_m: f64,
     /// Translational kinetic energy of the particles in the box at the end [J].
     pub final_ke_j: f64,
     /// The particles in the box at the end, side-on, and the walls then.
@@ -221,6 +224,7 @@ impl Outcome {
             ("particle_steps", self.particle_steps as f64),
             ("particle_steps_per_s", self.particle_steps_per_s()),
             ("max_overlap_ratio", self.max_overlap_ratio),
+            ("settled_height_m", self.settled_height_m),
             ("final_ke_j", self.final_ke_j),
             ("top_x_m", angle(self.study.map(|s| s.top[0]))),
             ("top_z_m", angle(self.study.map(|s| s.top[1]))),
@@ -260,6 +264,7 @@ impl Outcome {
             discharge_wall_s: 0.0,
             settle_reused: false,
             max_overlap_ratio: f64::NAN,
+            settled_height_m: f64::NAN,
             final_ke_j: f64::NAN,
             heap: Vec::new(),
             walls: Vec::new(),
@@ -541,6 +546,7 @@ pub fn discharge(s: &SceneConfig, settled: &Settled, reused: bool, ctl: &Control
     o.settle_wall_s = settled.settle_wall_s;
     o.settle_sim_s = settled.settle_sim_s;
     o.settle_particle_steps = settled.world.particle_steps();
+    o.settled_height_m = top_of(&settled.world);
     o.discharge_sim_s = sim;
     o.discharge_wall_s = t0.elapsed().as_secs_f64();
     o.settle_reused = reused;
@@ -553,6 +559,10 @@ pub fn run(s: &SceneConfig, seed: u64, ctl: &Control, obs: &mut dyn Observer) ->
         SettleEnd::Settled(settled) => discharge(s, &settled, false, ctl, obs),
         SettleEnd::Failed(o) => Ok(*o),
     }
+}
+
+fn top_of(world: &World) -> f64 {
+    world.positions().iter().zip(world.radii()).map(|(p, r)| p.z + r).fold(0.0, f64::max)
 }
 
 /// The heap's measurements and the run's counters. Unstable runs report no angle: their state
