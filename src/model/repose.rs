@@ -18,11 +18,14 @@ use std::sync::{Arc, Mutex, MutexGuard};
 /// How many settled placements are kept in memory (each is a few hundred kB for 800 spheres).
 const MEMORY_SLOTS: usize = 16;
 
+/// One placement's place in memory; locked while it settles, so concurrent runs on one
+/// placement wait for it instead of settling it twice.
+type Slot = Arc<Mutex<Option<Arc<Settled>>>>;
+
 pub struct ReposeModel {
     scene: SceneConfig,
-    /// Settled placements by key digest; each slot is locked while its placement settles, so
-    /// concurrent runs on one placement wait for it instead of settling it twice.
-    settled: Mutex<HashMap<String, Arc<Mutex<Option<Arc<Settled>>>>>>,
+    /// Settled placements by key digest.
+    settled: Mutex<HashMap<String, Slot>>,
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -57,7 +60,7 @@ impl ReposeModel {
         Ok(scene)
     }
 
-    fn slot(&self, digest: &str) -> Arc<Mutex<Option<Arc<Settled>>>> {
+    fn slot(&self, digest: &str) -> Slot {
         let mut map = lock(&self.settled);
         if !map.contains_key(digest) && map.len() >= MEMORY_SLOTS {
             map.retain(|_, slot| Arc::strong_count(slot) > 1);
@@ -67,7 +70,7 @@ impl ReposeModel {
 
     /// The settled placement for `key`: from memory, from the disk cache, or settled now.
     /// `Err` carries the outcome of a settle that did not succeed.
-    fn settled(&self, scene: &SceneConfig, key: FillKey, ctx: &RunContext, ctl: &Control) -> Result<(Arc<Settled>, bool), Outcome> {
+    fn settled(&self, scene: &SceneConfig, key: FillKey, ctx: &RunContext, ctl: &Control) -> Result<(Arc<Settled>, bool), Box<Outcome>> {
         let digest = key.digest();
         let slot = self.slot(&digest);
         let mut held = lock(&slot);
@@ -90,8 +93,8 @@ impl ReposeModel {
                 *held = Some(s.clone());
                 Ok((s, false))
             }
-            Ok(SettleEnd::Failed(o)) => Err(*o),
-            Err(e) => Err(failed_outcome(e)),
+            Ok(SettleEnd::Failed(o)) => Err(o),
+            Err(e) => Err(Box::new(failed_outcome(e))),
         }
     }
 }
@@ -145,7 +148,7 @@ impl Model for ReposeModel {
                     Ok((settled, reused)) => {
                         stages::discharge(&scene, &settled, reused, &ctl, &mut Quiet).unwrap_or_else(failed_outcome)
                     }
-                    Err(o) => o,
+                    Err(o) => *o,
                 }
             }
         };

@@ -20,7 +20,7 @@ pub fn random_sequential(n: usize, r: f64, hi: [f64; 3], seed: u64, max_attempts
     if span.iter().any(|s| *s < 0.0) {
         return Err(PlacementFull { placed: 0, attempts: 0 });
     }
-    let cells = span.map(|s| ((s / d).floor() as usize).max(0) + 1);
+    let cells = span.map(|s| (s / d).floor() as usize + 1);
     let mut grid: Vec<Vec<u32>> = vec![Vec::new(); cells[0] * cells[1] * cells[2]];
     let cell_of = |p: &[f64; 3]| -> [usize; 3] {
         std::array::from_fn(|k| (((p[k] - r) / d) as usize).min(cells[k] - 1))
