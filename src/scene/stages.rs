@@ -606,6 +606,10 @@ fn swap_contact_params(world: World, pp: ContactParams, pw: ContactParams) -> Re
     let timing = crate::dem::timestep::timing(world.config().time_step, &materials, world.particles(), false)?;
     let json = |r: Result<serde_json::Value, serde_json::Error>| r.expect("engine state serialises");
     let mut v = json(serde_json::to_value(&world));
+    // Refuse rather than silently miss a field if the engine's state layout changes.
+    if let Some(missing) = ["config", "materials", "timing", "needs_rebuild"].into_iter().find(|k| v.get(k).is_none()) {
+        return Err(InputError::new("", format!("internal: the engine's world has no `{missing}` to set")));
+    }
     v["config"]["pp"] = json(serde_json::to_value(pp));
     v["config"]["pw"] = json(serde_json::to_value(pw));
     v["materials"] = json(serde_json::to_value(materials));
