@@ -632,6 +632,25 @@ mod tests {
         }
     }
 
+    #[test]
+    fn rest_needs_low_energy_and_a_steady_count_for_the_whole_hold() {
+        let mut r = RestRule { threshold: 1.0, hold: 0.5, since: None, last_n: usize::MAX };
+        // Quiet from t = 0.1 with 10 particles: at rest at 0.6, not before.
+        assert!(!r.at_rest(0.1, 0.5, 10));
+        assert!(!r.at_rest(0.4, 0.5, 10));
+        assert!(r.at_rest(0.6, 0.5, 10));
+        // A particle leaving restarts the hold, energy or not; so does a burst of energy.
+        let mut r = RestRule { threshold: 1.0, hold: 0.5, since: None, last_n: usize::MAX };
+        assert!(!r.at_rest(0.1, 0.5, 10));
+        assert!(!r.at_rest(0.3, 0.5, 9));
+        assert!(!r.at_rest(0.7, 0.5, 9));
+        assert!(r.at_rest(0.8, 0.5, 9));
+        assert!(!r.at_rest(0.9, 2.0, 9));
+        assert!(!r.at_rest(1.0, 0.5, 9));
+        assert!(!r.at_rest(1.4, 0.5, 9));
+        assert!(r.at_rest(1.5, 0.5, 9));
+    }
+
     /// The workaround must give the world exactly what a world built with the new parameters has
     /// (parameters, material table, time step), and keep its particles and contact history.
     #[test]
