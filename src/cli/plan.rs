@@ -41,10 +41,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 );
             }
             for f in &plan.friction {
-                println!(
-                    "  {}: dynamic > static in {} of {} samples ({:?})",
-                    f.contact, f.touched, f.samples, f.policy
-                );
+                let policy = match f.policy {
+                    crate::study::file::FrictionPolicy::Clamp => "clamped to dynamic = static",
+                    crate::study::file::FrictionPolicy::Resample => "redrawn",
+                };
+                println!("  {}: dynamic > static in {} of {} samples, {policy}", f.contact, f.touched, f.samples);
             }
         }
     }

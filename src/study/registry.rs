@@ -4,6 +4,7 @@
 use super::noop::Noop;
 use crate::error::{nearest, InputError};
 use crate::model::analytic::{Ishigami, SobolG};
+use crate::model::repose::ReposeModel;
 use crate::model::Model;
 use std::path::Path;
 
@@ -40,8 +41,9 @@ pub const MODELS: &[ModelEntry] = &[
         needs_scene: true,
         fast: false,
         about: "the DEM repose box of the scene file: angle of repose",
-        build: |_| {
-            anyhow::bail!("the repose-box model is not in this build yet (it lands with the scene work, src/model/repose.rs)")
+        build: |scene| {
+            let scene = scene.ok_or_else(|| InputError::new("scene", "the repose-box model needs a scene file"))?;
+            Ok(Box::new(ReposeModel::from_file(scene)?))
         },
     },
     ModelEntry {
