@@ -127,15 +127,20 @@ impl Study {
     /// Parses and validates study text; `path` names the file in errors and anchors `scene`.
     pub fn parse(source: &str, path: &Path) -> Result<Study, InputError> {
         let with_line = |e: InputError| locate(e, source).in_file(path);
-        let raw: RawStudy = toml::from_str(source).map_err(|e| {
-            let line = e.span().map(|s| line_of_offset(source, s.start));
-            let what = e.message().trim().replace('\n', " ");
-            let message = match line {
-                Some(l) => format!("line {l}: {what}"),
-                None => what,
-            };
-            InputError::new("", format!("invalid study file: {message}")).in_file(path)
-        })?;
+        let at = |e: &toml::de::Error| match e.span() {
+            Some(s) => {
+                let line = line_of_offset(source, s.start);
+                let col = s.start - source[..s.start.min(source.len())].rfind('\n').map_or(0, |i| i + 1) + 1;
+                format!("line {line}, column {col}: ")
+            }
+            None => String::new(),
+        };
+        let one_line = |e: &toml::de::Error| e.message().trim().replace('\n', " ");
+        if let Err(e) = toml::de::DeTable::parse(source) {
+            return Err(InputError::new("", format!("TOML syntax error at {}{}", at(&e), one_line(&e))).in_file(path));
+        }
+        let raw: RawStudy = toml::from_str(source)
+            .map_err(|e| InputError::new("", format!("invalid study: {}{}", at(&e), one_line(&e))).in_file(path))?;
         validate(raw, source, path).map_err(with_line)
     }
 

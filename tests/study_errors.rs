@@ -1,0 +1,153 @@
+//! Bad study files: each refused by `uq plan` with its own one-line message naming the file,
+//! the field (and its line) and what is allowed, exit code 2, and nothing written.
+
+mod runner_support;
+use runner_support::*;
+use std::path::Path;
+
+const GOOD: &str = r#"
+name = "good"
+model = "ishigami"
+seed = 1
+
+[design]
+kind = "mc"
+n = 8
+
+[inputs]
+x1 = { dist = "uniform", low = -3.0, high = 3.0 }
+x2 = { dist = "uniform", low = -3.0, high = 3.0 }
+x3 = { dist = "uniform", low = -3.0, high = 3.0 }
+"#;
+
+fn scene() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/scenes/repose-box.toml").display().to_string()
+}
+
+/// A repose-box study with `inputs` as its inputs table body.
+fn repose(inputs: &str) -> String {
+    format!(
+        "name = \"dem\"\nmodel = \"repose-box\"\nscene = {:?}\nseed = 1\n\n[design]\nkind = \"mc\"\nn = 4\n\n[inputs]\n{inputs}\n",
+        scene()
+    )
+}
+
+/// Plans `text` in a fresh folder; asserts exit code 2, one line on stderr naming the file and
+/// containing every `expected` piece, and no results folder. Returns the message.
+fn refused(test: &str, text: &str, expected: &[&str]) -> String {
+    let root = scratch(test);
+    write(&root, "study.toml", text);
+    let out = uq(&root, &["plan", "study.toml"]).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{test}: exit code; stderr: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{test}: one line: {err}");
+    assert!(err.starts_with("error: study.toml: "), "{test}: names the file: {err}");
+    for piece in expected {
+        assert!(err.contains(piece), "{test}: {piece:?} missing from: {err}");
+    }
+    assert!(!root.join("results").exists(), "{test}: nothing may be written");
+    err
+}
+
+#[test]
+fn the_good_study_plans() {
+    let root = scratch("errors-good");
+    write(&root, "study.toml", GOOD);
+    uq_ok(&root, &["plan", "study.toml"]);
+    assert!(root.join("results/good/plan.parquet").is_file());
+}
+
+#[test]
+fn toml_syntax_error_names_its_line() {
+    let text = GOOD.replace("high = 3.0 }\nx2", "high = 3.0\nx2");
+    refused("errors-syntax", &text, &["TOML syntax error at line 12"]);
+}
+
+#[test]
+fn unknown_input_suggests_the_nearest() {
+    let text = GOOD.replace("x3 = {", "xx3 = {");
+    refused("errors-unknown-input", &text, &["inputs.xx3", "did you mean x3?", "(line 13)"]);
+}
+
+#[test]
+fn unknown_field_names_the_allowed_ones() {
+    let text = GOOD.replace("n = 8", "n = 8\nsamples = 8");
+    refused("errors-unknown-field", &text, &["unknown field `samples`", "kind", "replicates", "line 9"]);
+}
+
+#[test]
+fn negative_sd_is_refused() {
+    let text = GOOD.replace(r#"x2 = { dist = "uniform", low = -3.0, high = 3.0 }"#, r#"x2 = { dist = "normal", mean = 0.0, sd = -0.5 }"#);
+    refused("errors-negative-sd", &text, &["inputs.x2.sd", "-0.5", "(0, inf)", "(line 12)"]);
+}
+
+#[test]
+fn empty_truncation_is_refused() {
+    let text = GOOD.replace(
+        r#"x1 = { dist = "uniform", low = -3.0, high = 3.0 }"#,
+        r#"x1 = { dist = "truncated_normal", mean = 0.0, sd = 1.0, k = 3.0, low = 5.0 }"#,
+    );
+    refused("errors-empty-truncation", &text, &["inputs.x1", "empty truncation"]);
+}
+
+#[test]
+fn restitution_above_one_is_refused() {
+    refused(
+        "errors-restitution-fixed",
+        &repose("pp.restitution = 1.2"),
+        &["inputs.pp.restitution.value", "1.2 is outside the physical range of pp.restitution, (0, 1]"],
+    );
+    refused(
+        "errors-restitution-uniform",
+        &repose(r#"pw.restitution = { dist = "uniform", low = 0.7, high = 1.05 }"#),
+        &["inputs.pw.restitution.high", "(0, 1]"],
+    );
+    refused(
+        "errors-restitution-normal",
+        &repose(r#"pw.restitution = { dist = "normal", mean = 0.79, sd = 0.028 }"#),
+        &["inputs.pw.restitution.dist", "truncated_normal"],
+    );
+}
+
+#[test]
+fn saltelli_n_must_be_a_power_of_two() {
+    let text = GOOD.replace("kind = \"mc\"\nn = 8", "kind = \"saltelli\"\nn = 1000");
+    refused("errors-saltelli-n", &text, &["design.n", "power of two", "512 or 1024", "(line 8)"]);
+}
+
+#[test]
+fn missing_scene_file_is_refused() {
+    let text = repose("pp.restitution = 0.8").replace(&format!("{:?}", scene()), "\"scenes/nowhere.toml\"");
+    refused("errors-scene", &text, &["scene", "nowhere.toml does not exist", "(line 3)"]);
+}
+
+#[test]
+fn unknown_model_and_misplaced_policy_are_refused() {
+    refused("errors-model", &GOOD.replace("\"ishigami\"", "\"ishigam\""), &["model", "did you mean ishigami?"]);
+    let text = GOOD.replace("seed = 1", "seed = 1\ndynamic_exceeds_static = \"resample\"").replace("\"mc\"", "\"lhs\"");
+    refused("errors-resample", &text, &["dynamic_exceeds_static", "plain Monte Carlo"]);
+}
+
+#[test]
+fn a_changed_study_is_refused_against_its_plan() {
+    let root = scratch("errors-changed");
+    write(&root, "study.toml", GOOD);
+    uq_ok(&root, &["plan", "study.toml"]);
+    let manifest = std::fs::read(root.join("results/good/manifest.json")).unwrap();
+    // Planning the same study again is a no-op.
+    uq_ok(&root, &["plan", "study.toml"]);
+
+    write(&root, "study.toml", &GOOD.replace("seed = 1", "seed = 2"));
+    for args in [&["plan", "study.toml"][..], &["run", "study.toml"][..]] {
+        let out = uq(&root, args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("study.toml") && err.contains("changed since it was planned"), "{args:?}: {err}");
+    }
+    assert_eq!(std::fs::read(root.join("results/good/manifest.json")).unwrap(), manifest, "the plan is untouched");
+    assert!(super_parts_empty(&root.join("results/good")));
+}
+
+fn super_parts_empty(results: &Path) -> bool {
+    parts(results).is_empty()
+}
