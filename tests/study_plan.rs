@@ -1,0 +1,178 @@
+//! The plan: design points become input values through each distribution's quantile, the
+//! `dynamic <= static` policy is applied and counted, replicates are nested, and seeds depend only
+//! on the study seed and the run's index.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use uq::study::{Plan, Study};
+
+/// A study file placed in `studies/` (so `scenes/repose-box.toml` resolves); not written.
+fn study(text: &str) -> Study {
+    let path: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/test-study.toml");
+    Study::parse(text, &path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn plan(text: &str) -> Plan {
+    Plan::new(&study(text)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn column(p: &Plan, name: &str) -> Vec<f64> {
+    let j = p.input_names.iter().position(|n| n == name).unwrap();
+    p.runs.iter().map(|r| r.values[j]).collect()
+}
+
+const TABLE1: &str = r#"
+[inputs.pp]
+restitution          = { dist = "truncated_normal", mean = 0.809, sd = 0.0115, k = 3.0 }
+static_friction_deg  = { dist = "truncated_normal", mean = 35.5,  sd = 3.82,   k = 3.0 }
+dynamic_friction_deg = { dist = "truncated_normal", mean = 29.6,  sd = 2.42,   k = 3.0 }
+[inputs.pw]
+restitution          = { dist = "truncated_normal", mean = 0.790, sd = 0.0280, k = 3.0 }
+static_friction_deg  = { dist = "truncated_normal", mean = 27.2,  sd = 4.26,   k = 3.0 }
+dynamic_friction_deg = { dist = "truncated_normal", mean = 16.5,  sd = 7.35,   k = 3.0 }
+"#;
+
+fn dem(design: &str, policy: &str) -> String {
+    format!(
+        "name = \"t\"\nmodel = \"repose-box\"\nscene = \"scenes/repose-box.toml\"\nseed = 5\ndynamic_exceeds_static = \"{policy}\"\n[design]\n{design}\n{TABLE1}"
+    )
+}
+
+#[test]
+fn same_study_same_plan_and_seeds_follow_the_run_index() {
+    let text = "name = \"t\"\nmodel = \"ishigami\"\nseed = 9\n[design]\nkind = \"mc\"\nn = 16\n[inputs]\nx1 = { dist = \"uniform\", low = 0.0, high = 1.0 }\n";
+    assert_eq!(plan(text), plan(text));
+    let other = plan(&text.replace("seed = 9", "seed = 10"));
+    assert_ne!(column(&plan(text), "x1"), column(&other, "x1"));
+    // A run's seeds are a function of the study seed and its index only: a bigger study keeps them.
+    let small = plan(&text.replace("n = 16", "n = 8"));
+    for (a, b) in small.runs.iter().zip(&plan(text).runs) {
+        assert_eq!(a.seeds.run, b.seeds.run);
+    }
+    let seeds: HashSet<u64> = plan(text).runs.iter().map(|r| r.seeds.run).collect();
+    assert_eq!(seeds.len(), 16);
+}
+
+/// The truncated mean by Simpson's rule on the normal density, a second method beside the
+/// analytic formula the plan reports.
+fn truncated_mean(mean: f64, sd: f64, lo: f64, hi: f64) -> f64 {
+    let pdf = |x: f64| (-0.5 * ((x - mean) / sd).powi(2)).exp();
+    let n = 20_000;
+    let h = (hi - lo) / n as f64;
+    let (mut z, mut m) = (0.0, 0.0);
+    for i in 0..=n {
+        let x = lo + i as f64 * h;
+        let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+        z += w * pdf(x);
+        m += w * x * pdf(x);
+    }
+    m / z
+}
+
+#[test]
+fn truncated_normals_stay_in_bounds_and_report_their_own_mean() {
+    let p = plan(&dem("kind = \"lhs\"\nn = 4000", "clamp"));
+    // pw.dynamic_friction_deg: 16.5 +/- 3 * 7.35 is cut at 0 degrees, which raises the mean.
+    let note = p.inputs.iter().find(|n| n.name == "pw.dynamic_friction_deg").unwrap();
+    let exact = truncated_mean(16.5, 7.35, 0.0, 16.5 + 3.0 * 7.35);
+    assert!((note.mean - exact).abs() < 1e-6, "{} vs {exact}", note.mean);
+    assert!(note.mean - 16.5 > 0.15, "truncation at 0 shifts the mean up: {}", note.mean);
+    let r = column(&p, "pp.restitution");
+    assert!(r.iter().all(|&e| (0.809 - 3.0 * 0.0115..=0.809 + 3.0 * 0.0115).contains(&e)));
+    // LHS strata make the sample mean of a smooth quantile accurate to far below sd / sqrt(n).
+    let m = r.iter().sum::<f64>() / r.len() as f64;
+    assert!((m - 0.809).abs() < 1e-4, "{m}");
+}
+
+#[test]
+fn clamp_and_resample_enforce_dynamic_le_static_and_count_what_they_touched() {
+    let clamp = plan(&dem("kind = \"mc\"\nn = 400", "clamp"));
+    let resample = plan(&dem("kind = \"mc\"\nn = 400", "resample"));
+    for p in [&clamp, &resample] {
+        for c in ["pp", "pw"] {
+            let s = column(p, &format!("{c}.static_friction_deg"));
+            let d = column(p, &format!("{c}.dynamic_friction_deg"));
+            assert!(s.iter().zip(&d).all(|(s, d)| d <= s), "{c}");
+        }
+    }
+    for c in ["pp", "pw"] {
+        let s = column(&clamp, &format!("{c}.static_friction_deg"));
+        let d = column(&clamp, &format!("{c}.dynamic_friction_deg"));
+        // A clamped sample is exactly on the diagonal; a continuous draw never is.
+        let on_diagonal = s.iter().zip(&d).filter(|(s, d)| s == d).count() as u64;
+        let note = clamp.friction.iter().find(|f| f.contact == c).unwrap();
+        assert_eq!(note.touched, on_diagonal, "{c}");
+        assert_eq!(note.samples, 400);
+    }
+    // pw overlaps a lot (static 27.2 +/- 4.26 against dynamic 16.5 +/- 7.35): about 10 %.
+    let pw = clamp.friction.iter().find(|f| f.contact == "pw").unwrap().touched;
+    assert!((15..=80).contains(&pw), "{pw}");
+    // Both policies start from the same design: every untouched sample is the same in both.
+    let touched: HashSet<usize> = (0..400)
+        .filter(|&i| clamp.runs[i].values != resample.runs[i].values)
+        .collect();
+    let total: u64 = clamp.friction.iter().map(|f| f.touched).sum();
+    assert!(touched.len() as u64 <= total && !touched.is_empty());
+}
+
+#[test]
+fn saltelli_rows_are_labelled_and_ab_rows_mix_a_and_b() {
+    let text = "name = \"s\"\nmodel = \"ishigami\"\nseed = 3\n[design]\nkind = \"saltelli\"\nn = 64\nreplicates = 2\n[inputs]\nx1 = { dist = \"uniform\", low = -3.0, high = 3.0 }\nx2 = { dist = \"uniform\", low = -3.0, high = 3.0 }\nx3 = { dist = \"uniform\", low = -3.0, high = 3.0 }\na = 7.0\n";
+    let p = plan(text);
+    assert_eq!(p.runs.len(), 64 * 5 * 2);
+    let names = ["x1", "x2", "x3"];
+    let idx = |n: &str| p.input_names.iter().position(|m| m == n).unwrap();
+    for j in 0..64u64 {
+        let rows: Vec<_> = p.runs.iter().filter(|r| r.sample == j && r.replicate == 0).collect();
+        let blocks: Vec<&str> = rows.iter().map(|r| r.block.as_str()).collect();
+        assert_eq!(blocks, ["A", "B", "AB:x1", "AB:x2", "AB:x3"]);
+        let (a, b) = (&rows[0].values, &rows[1].values);
+        for (k, name) in names.iter().enumerate() {
+            let ab = &rows[2 + k].values;
+            for other in names {
+                let expect = if other == *name { b[idx(other)] } else { a[idx(other)] };
+                assert_eq!(ab[idx(other)], expect, "sample {j} AB:{name} column {other}");
+            }
+            assert_eq!(ab[idx("a")], 7.0);
+        }
+        // The rows of one sample and replicate share their placement; replicates do not.
+        let placements: HashSet<u64> = rows.iter().map(|r| r.seeds.placement).collect();
+        assert_eq!(placements.len(), 1);
+        let other = p.runs.iter().find(|r| r.sample == j && r.replicate == 1).unwrap();
+        assert_ne!(other.seeds.placement, rows[0].seeds.placement);
+    }
+}
+
+#[test]
+fn placements_nested_or_shared() {
+    let base = "name = \"r\"\nmodel = \"noop\"\nseed = 4\n[design]\nkind = \"lhs\"\nn = 10\nreplicates = 5\n[inputs]\nx1 = { dist = \"uniform\", low = 0.0, high = 1.0 }\n";
+    let nested = plan(base);
+    assert_eq!(nested.runs.len(), 50);
+    let distinct: HashSet<u64> = nested.runs.iter().map(|r| r.seeds.placement).collect();
+    assert_eq!(distinct.len(), 50, "nested: every (sample, replicate) has its own placement");
+    for r in &nested.runs {
+        // Replicates repeat their sample's parameters exactly.
+        let first = nested.runs.iter().find(|q| q.sample == r.sample).unwrap();
+        assert_eq!(r.values, first.values);
+    }
+    let shared = plan(&base.replace("replicates = 5", "replicates = 5\nplacement = \"shared\""));
+    let distinct: HashSet<u64> = shared.runs.iter().map(|r| r.seeds.placement).collect();
+    assert_eq!(distinct.len(), 5, "shared: replicate r is the same placement for every sample");
+    let one = plan(&base.replace("replicates = 5", "placement = \"shared\""));
+    assert_eq!(one.runs.iter().map(|r| r.seeds.placement).collect::<HashSet<_>>().len(), 1);
+}
+
+#[test]
+fn a_grid_takes_listed_values_as_its_levels() {
+    let text = "name = \"g\"\nmodel = \"noop\"\nseed = 4\n[design]\nkind = \"grid\"\nlevels = 4\n[inputs]\nx1 = { dist = \"values\", values = [0.5, 1.0, 2.0] }\nx2 = { dist = \"uniform\", low = 0.0, high = 1.0 }\nx3 = 7.0\n";
+    let p = plan(text);
+    assert_eq!(p.runs.len(), 12);
+    let x1: HashSet<u64> = column(&p, "x1").iter().map(|x| x.to_bits()).collect();
+    assert_eq!(x1, [0.5f64, 1.0, 2.0].iter().map(|x| x.to_bits()).collect());
+    // A uniform on a 4-level grid sits at the cell midpoints.
+    let mut x2: Vec<f64> = column(&p, "x2");
+    x2.sort_by(f64::total_cmp);
+    x2.dedup();
+    assert_eq!(x2, [0.125, 0.375, 0.625, 0.875]);
+    assert!(column(&p, "x3").iter().all(|&x| x == 7.0));
+}
