@@ -93,7 +93,9 @@ pub fn run(dir: &Path, opts: &RunOptions, cancel: &AtomicBool) -> anyhow::Result
     } else {
         HashMap::new()
     };
-    std::fs::create_dir_all(results.dir.join("cache"))?;
+    for d in [results.runs_dir(), results.claims_dir(), results.dir.join("cache")] {
+        std::fs::create_dir_all(d)?;
+    }
     let claims = Claims::new(results.claims_dir(), Worker::this(), opts.stale_after);
     let progress = Progress::new(opts.progress, results.runs.len() as u64);
     let pool = Pool::new(&results, model.as_ref(), claims, opts, cancel, progress, index, retry_of);
