@@ -236,19 +236,22 @@ impl<'a> Pool<'a> {
     }
 
     /// Marks a fully written chunk `done` (or `released` if it gave runs up) and forgets it.
+    /// The claim is rewritten under the `held` lock, so a heartbeat can never write an older
+    /// version over it.
     fn settle(&self, first: u64) {
-        let Some(c) = self.held.lock().unwrap().remove(&first) else { return };
+        let all_ok = {
+            let index = self.index.lock().unwrap();
+            self.chunk_range(first).all(|i| index.latest.get(&self.results.runs[i].run_id).is_some_and(|r| r.is_ok()))
+        };
+        let mut held = self.held.lock().unwrap();
+        let Some(c) = held.remove(&first) else { return };
         let result = if c.abandoned {
             self.claims.release(&c.held)
         } else {
-            let index = self.index.lock().unwrap();
-            let all_ok = self
-                .chunk_range(first)
-                .all(|i| index.latest.get(&self.results.runs[i].run_id).is_some_and(|r| r.is_ok()));
-            drop(index);
             self.finished.lock().unwrap().insert(first);
             self.claims.mark_done(&c.held, if all_ok { "ok" } else { "failed" })
         };
+        drop(held);
         if let Err(e) = result {
             self.fail(anyhow::Error::from(e).context(format!("settling the claim of runs from {first}")));
         }
@@ -380,12 +383,13 @@ impl<'a> Pool<'a> {
         }
     }
 
-    /// Refreshes the heartbeat of every claim this process holds.
+    /// Refreshes the heartbeat of every claim this process holds (under the `held` lock: see
+    /// [`Pool::settle`]).
     pub fn heartbeat(&self) {
-        let held: Vec<Held> = self.held.lock().unwrap().values().map(|c| c.held).collect();
-        for h in held {
+        let held = self.held.lock().unwrap();
+        for c in held.values() {
             // A claim taken over meanwhile (false) is dropped by `flush`.
-            if let Err(e) = self.claims.heartbeat(&h) {
+            if let Err(e) = self.claims.heartbeat(&c.held) {
                 self.fail(anyhow::Error::from(e).context("refreshing a claim's heartbeat"));
             }
         }

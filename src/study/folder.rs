@@ -209,7 +209,7 @@ impl Results {
         if sha256_hex(&study) != manifest.study_sha256 {
             return Err(InputError::new(
                 "",
-                format!("the frozen study.toml was edited after planning (its sha256 differs from manifest.json); plan the changed study into a new folder"),
+                "the frozen study.toml was edited after planning (its sha256 differs from manifest.json); plan the changed study into a new folder",
             )
             .in_file(&dir.join(STUDY_FILE))
             .into());
