@@ -133,12 +133,15 @@ pub struct Claims {
     stale_after: Duration,
     counter: AtomicU64,
     token_base: u64,
+    /// Tokens of the claims this process holds: a claim with our pid and another token is a
+    /// dead predecessor's that had the same pid.
+    live: std::sync::Mutex<std::collections::HashSet<u64>>,
 }
 
 impl Claims {
     pub fn new(dir: PathBuf, me: Worker, stale_after: Duration) -> Claims {
         let token_base = (unix_now().to_bits() ^ ((me.pid as u64) << 32)).rotate_left(17);
-        Claims { dir, me, stale_after, counter: AtomicU64::new(0), token_base }
+        Claims { dir, me, stale_after, counter: AtomicU64::new(0), token_base, live: Default::default() }
     }
 
     pub fn worker(&self) -> &Worker {
@@ -200,8 +203,10 @@ impl Claims {
             return false;
         }
         if c.host == self.me.host && c.pidns == self.me.pidns {
-            // Our own pid in a claim we do not hold is a dead predecessor that had the same pid.
-            if c.pid == self.me.pid || pid_alive(c.pid) == Some(false) {
+            if c.pid == self.me.pid {
+                return !self.live.lock().unwrap().contains(&c.token);
+            }
+            if pid_alive(c.pid) == Some(false) {
                 return true;
             }
         }
@@ -218,7 +223,7 @@ impl Claims {
                 let linked = fs::hard_link(&tmp, self.path(run_id));
                 let _ = fs::remove_file(&tmp);
                 match linked {
-                    Ok(()) => return Ok(Acquire::Got(held(&claim, false))),
+                    Ok(()) => return Ok(Acquire::Got(self.hold(&claim, false))),
                     Err(e) if e.kind() == ErrorKind::AlreadyExists => continue,
                     Err(e) => return Err(e),
                 }
@@ -243,7 +248,7 @@ impl Claims {
             }
             let claim = self.fresh(run_id, n_runs, current.generation + 1);
             self.replace(&claim)?;
-            return Ok(Acquire::Got(held(&claim, true)));
+            return Ok(Acquire::Got(self.hold(&claim, true)));
         }
         Ok(match self.read(run_id)? {
             Some(c) if c.state == ClaimState::Done => Acquire::Done(c),
@@ -279,7 +284,13 @@ impl Claims {
         self.finish(h, ClaimState::Released, None)
     }
 
+    fn hold(&self, c: &Claim, took_over: bool) -> Held {
+        self.live.lock().unwrap().insert(c.token);
+        Held { run_id: c.run_id, generation: c.generation, token: c.token, took_over }
+    }
+
     fn finish(&self, h: &Held, state: ClaimState, status: Option<String>) -> std::io::Result<()> {
+        self.live.lock().unwrap().remove(&h.token);
         match self.read(h.run_id)? {
             Some(mut c) if c.token == h.token => {
                 c.state = state;
@@ -290,10 +301,6 @@ impl Claims {
             _ => Ok(()),
         }
     }
-}
-
-fn held(c: &Claim, took_over: bool) -> Held {
-    Held { run_id: c.run_id, generation: c.generation, token: c.token, took_over }
 }
 
 fn read_claim(path: &Path) -> std::io::Result<Option<Claim>> {
