@@ -175,6 +175,9 @@ pub struct Outcome {
     /// original's, and not spent by this run).
     pub settle_reused: bool,
     pub max_overlap_ratio: f64,
+    /// Height of the settled fill (top of its highest particle) [m]: the slope of a heap whose
+    /// crest stays below it is at most atan(height / box length).
+    pub settled_height_m: f64,
     /// Translational kinetic energy of the particles in the box at the end [J].
     pub final_ke_j: f64,
     /// The particles in the box at the end, side-on, and the walls then.
@@ -221,6 +224,7 @@ impl Outcome {
             ("particle_steps", self.particle_steps as f64),
             ("particle_steps_per_s", self.particle_steps_per_s()),
             ("max_overlap_ratio", self.max_overlap_ratio),
+            ("settled_height_m", self.settled_height_m),
             ("final_ke_j", self.final_ke_j),
             ("top_x_m", angle(self.study.map(|s| s.top[0]))),
             ("top_z_m", angle(self.study.map(|s| s.top[1]))),
@@ -260,6 +264,7 @@ impl Outcome {
             discharge_wall_s: 0.0,
             settle_reused: false,
             max_overlap_ratio: f64::NAN,
+            settled_height_m: f64::NAN,
             final_ke_j: f64::NAN,
             heap: Vec::new(),
             walls: Vec::new(),
@@ -541,6 +546,7 @@ pub fn discharge(s: &SceneConfig, settled: &Settled, reused: bool, ctl: &Control
     o.settle_wall_s = settled.settle_wall_s;
     o.settle_sim_s = settled.settle_sim_s;
     o.settle_particle_steps = settled.world.particle_steps();
+    o.settled_height_m = top_of(&settled.world);
     o.discharge_sim_s = sim;
     o.discharge_wall_s = t0.elapsed().as_secs_f64();
     o.settle_reused = reused;
@@ -553,6 +559,10 @@ pub fn run(s: &SceneConfig, seed: u64, ctl: &Control, obs: &mut dyn Observer) ->
         SettleEnd::Settled(settled) => discharge(s, &settled, false, ctl, obs),
         SettleEnd::Failed(o) => Ok(*o),
     }
+}
+
+fn top_of(world: &World) -> f64 {
+    world.positions().iter().zip(world.radii()).map(|(p, r)| p.z + r).fold(0.0, f64::max)
 }
 
 /// The heap's measurements and the run's counters. Unstable runs report no angle: their state
@@ -596,10 +606,69 @@ fn swap_contact_params(world: World, pp: ContactParams, pw: ContactParams) -> Re
     let timing = crate::dem::timestep::timing(world.config().time_step, &materials, world.particles(), false)?;
     let json = |r: Result<serde_json::Value, serde_json::Error>| r.expect("engine state serialises");
     let mut v = json(serde_json::to_value(&world));
+    // Refuse rather than silently miss a field if the engine's state layout changes.
+    if let Some(missing) = ["config", "materials", "timing", "needs_rebuild"].into_iter().find(|k| v.get(k).is_none()) {
+        return Err(InputError::new("", format!("internal: the engine's world has no `{missing}` to set")));
+    }
     v["config"]["pp"] = json(serde_json::to_value(pp));
     v["config"]["pw"] = json(serde_json::to_value(pw));
     v["materials"] = json(serde_json::to_value(materials));
     v["timing"] = json(serde_json::to_value(timing));
     v["needs_rebuild"] = serde_json::Value::Bool(true);
     serde_json::from_value(v).map_err(|e| InputError::new("", format!("internal: changing contact parameters: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settled_tiny() -> Settled {
+        let text = std::fs::read_to_string("tests/data/scene-tiny.toml").unwrap();
+        let mut s = SceneConfig::from_toml_str(&text).unwrap();
+        s.particles.count = 20;
+        match settle(&s, 4, &Control::default(), &mut Quiet).unwrap() {
+            SettleEnd::Settled(st) => *st,
+            SettleEnd::Failed(o) => panic!("{}", o.message),
+        }
+    }
+
+    #[test]
+    fn rest_needs_low_energy_and_a_steady_count_for_the_whole_hold() {
+        let mut r = RestRule { threshold: 1.0, hold: 0.5, since: None, last_n: usize::MAX };
+        // Quiet from t = 0.1 with 10 particles: at rest at 0.6, not before.
+        assert!(!r.at_rest(0.1, 0.5, 10));
+        assert!(!r.at_rest(0.4, 0.5, 10));
+        assert!(r.at_rest(0.6, 0.5, 10));
+        // A particle leaving restarts the hold, energy or not; so does a burst of energy.
+        let mut r = RestRule { threshold: 1.0, hold: 0.5, since: None, last_n: usize::MAX };
+        assert!(!r.at_rest(0.1, 0.5, 10));
+        assert!(!r.at_rest(0.3, 0.5, 9));
+        assert!(!r.at_rest(0.7, 0.5, 9));
+        assert!(r.at_rest(0.8, 0.5, 9));
+        assert!(!r.at_rest(0.9, 2.0, 9));
+        assert!(!r.at_rest(1.0, 0.5, 9));
+        assert!(!r.at_rest(1.4, 0.5, 9));
+        assert!(r.at_rest(1.5, 0.5, 9));
+    }
+
+    /// The workaround must give the world exactly what a world built with the new parameters has
+    /// (parameters, material table, time step), and keep its particles and contact history.
+    #[test]
+    fn swapping_contact_params_matches_a_world_built_with_them() {
+        let st = settled_tiny();
+        let old = st.world.clone();
+        let mut pp = old.config().pp;
+        pp.restitution = 0.5;
+        pp.static_friction_deg = 20.0;
+        pp.dynamic_friction_deg = 10.0;
+        let pw = old.config().pw;
+        let new = swap_contact_params(old.clone(), pp, pw).unwrap();
+        assert_eq!(new.config().pp, pp);
+        assert_eq!(*new.materials(), crate::dem::MaterialTable::new(&pp, &pw).unwrap());
+        let fresh_timing = crate::dem::timestep::timing(old.config().time_step, new.materials(), old.particles(), false).unwrap();
+        assert_eq!(new.timing(), fresh_timing);
+        assert_ne!(new.dt(), old.dt(), "lower restitution, longer collision, larger dt");
+        assert_eq!(new.positions(), old.positions());
+        assert_eq!(new.contact_count(), old.contact_count(), "contacts (and their history) kept");
+    }
 }
