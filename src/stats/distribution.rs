@@ -14,9 +14,13 @@ use crate::stats::normal;
 /// A distribution of one input. Construct it with the checked constructors of its variants.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Distribution {
+    /// A fixed value.
     Fixed(Fixed),
+    /// A uniform distribution.
     Uniform(Uniform),
+    /// A normal distribution.
     Normal(Normal),
+    /// A normal truncated to `mean +/- k sd` and a physical range.
     TruncatedNormal(TruncatedNormal),
 }
 
@@ -26,7 +30,7 @@ pub struct Fixed {
     value: f64,
 }
 
-/// Uniform on `[low, high)`.
+/// Uniform between `low` and `high`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Uniform {
     low: f64,
@@ -84,13 +88,14 @@ impl Fixed {
     pub fn new(field: &str, value: f64) -> Result<Self, InputError> {
         Ok(Fixed { value: finite(field, "value", value)? })
     }
+    /// The value.
     pub fn value(&self) -> f64 {
         self.value
     }
 }
 
 impl Uniform {
-    /// Uniform on `[low, high)`; both finite, `low < high`.
+    /// Uniform between `low` and `high`; both finite, `low < high`.
     pub fn new(field: &str, low: f64, high: f64) -> Result<Self, InputError> {
         let low = finite(field, "low", low)?;
         let high = finite(field, "high", high)?;
@@ -102,9 +107,11 @@ impl Uniform {
         }
         Ok(Uniform { low, high })
     }
+    /// The lower end.
     pub fn low(&self) -> f64 {
         self.low
     }
+    /// The upper end.
     pub fn high(&self) -> f64 {
         self.high
     }
@@ -115,9 +122,11 @@ impl Normal {
     pub fn new(field: &str, mean: f64, sd: f64) -> Result<Self, InputError> {
         Ok(Normal { mean: finite(field, "mean", mean)?, sd: positive_sd(field, sd)? })
     }
+    /// The mean.
     pub fn mean(&self) -> f64 {
         self.mean
     }
+    /// The standard deviation.
     pub fn sd(&self) -> f64 {
         self.sd
     }
@@ -134,7 +143,10 @@ impl TruncatedNormal {
         let mean = finite(field, "mean", mean)?;
         let sd = positive_sd(field, sd)?;
         if !(k > 0.0) {
-            return Err(InputError::new(field_of(field, "k"), format!("{k} is outside the allowed range (0, inf]")));
+            return Err(InputError::new(
+                field_of(field, "k"),
+                format!("{k} is outside the allowed range (0, inf]"),
+            ));
         }
         if !(lo < hi) {
             return Err(InputError::new(field, format!("the physical range [{lo}, {hi}] is empty")));
@@ -235,7 +247,8 @@ impl TruncatedNormal {
         let xphi = |x: f64| if x.is_finite() { x * normal::pdf(x) } else { 0.0 };
         let lambda = (normal::pdf(self.alpha) - normal::pdf(self.beta)) / self.mass;
         let mean = self.mean + self.sd * lambda;
-        let var = self.sd * self.sd * (1.0 + (xphi(self.alpha) - xphi(self.beta)) / self.mass - lambda * lambda);
+        let var =
+            self.sd * self.sd * (1.0 + (xphi(self.alpha) - xphi(self.beta)) / self.mass - lambda * lambda);
         (mean, var.max(0.0).sqrt())
     }
 }
