@@ -60,6 +60,6 @@ mod tests {
         let svg = g.render();
         assert_eq!(svg.matches(">a</text>").count() + svg.matches(">b</text>").count(), 2);
         let dots = svg.matches("<circle").count();
-        assert!(dots <= 2 * MAX_POINTS && dots >= 2 * MAX_POINTS / 2, "{dots}");
+        assert!((MAX_POINTS..=2 * MAX_POINTS).contains(&dots), "{dots}");
     }
 }

@@ -13,8 +13,10 @@ use std::collections::BTreeMap;
 pub enum Design {
     /// `A`, `B` and `AB:<input>` blocks, the inputs in plan column order.
     Saltelli { inputs: Vec<String> },
-    /// Several parameter samples, each with several placement replicates.
+    /// Several parameter samples, each with several placement replicates of its own.
     Nested,
+    /// Several parameter samples sharing one set of placements (every sample runs each one).
+    Crossed,
     /// One parameter set, several placements (the table-2 placement study).
     Placement,
     /// Independent samples (Monte Carlo, Latin hypercube, Sobol sequence, grid).
@@ -26,6 +28,7 @@ impl Design {
         match self {
             Design::Saltelli { .. } => "saltelli",
             Design::Nested => "nested",
+            Design::Crossed => "crossed",
             Design::Placement => "placement",
             Design::Sample => "sample",
         }
@@ -138,8 +141,15 @@ fn design(results: &Results) -> Design {
     let samples = distinct(&|r| r.sample);
     let placements = distinct(&|r| r.seed_placement);
     let replicates = distinct(&|r| r.replicate);
+    let cells = {
+        let mut v: Vec<(u64, u64)> = results.plan.iter().map(|r| (r.sample, r.replicate)).collect();
+        v.sort_unstable();
+        v.dedup();
+        v.len()
+    };
     match (samples > 1, placements > 1 && replicates > 1) {
-        (true, true) => Design::Nested,
+        (true, true) if placements == cells => Design::Nested,
+        (true, true) => Design::Crossed,
         (false, true) => Design::Placement,
         // One sample whose placements vary without replicate numbers is still a placement study.
         (false, false) if placements > 1 => Design::Placement,
