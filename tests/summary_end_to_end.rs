@@ -69,7 +69,7 @@ fn a_partly_run_saltelli_study_uses_whole_samples() {
     uq(&["run", dir.to_str().unwrap(), "--jobs", "1", "--max-runs", "1003"]);
     let v = summary_json(&dir);
     let done = v["n_done"].as_u64().unwrap();
-    assert!(done >= 1003 && done < 40960, "{done}");
+    assert!((1003..40960).contains(&done), "{done}");
     assert_eq!(v["n_pending"].as_u64().unwrap(), 40960 - done);
     // Five blocks per sample: the used runs are a multiple of 5, the rest of the done ones dropped.
     let used = v["n_used"].as_u64().unwrap();

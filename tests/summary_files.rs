@@ -128,3 +128,12 @@ fn bad_validation_table_exits_2_and_writes_nothing() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("validation.experiment.sd: 0 is outside the allowed range (0, inf)"));
     assert!(!dir.join("summary").exists());
 }
+
+#[test]
+fn a_folder_without_a_plan_exits_2() {
+    let dir = fresh_dir("not-a-folder");
+    let out = Command::new(env!("CARGO_BIN_EXE_uq")).args(["summarize", dir.to_str().unwrap()]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a results folder"));
+    assert!(!dir.join("summary").exists());
+}

@@ -68,8 +68,9 @@ impl Results {
     /// not run yet, which summarizes to counts only.
     pub fn read(dir: &Path) -> Result<Results> {
         let study_file = dir.join("study.toml");
-        let text = std::fs::read_to_string(&study_file)
-            .with_context(|| format!("{}: not a results folder (run `uq plan` first)", study_file.display()))?;
+        let text = std::fs::read_to_string(&study_file).map_err(|_| {
+            crate::error::InputError::new("", "not a results folder: it has no study.toml (make one with `uq plan STUDY.toml`)").in_file(dir)
+        })?;
         let study: toml::Table = toml::from_str(&text).with_context(|| format!("{}: not valid TOML", study_file.display()))?;
         let manifest_file = dir.join("manifest.json");
         let manifest: serde_json::Value = serde_json::from_str(

@@ -81,7 +81,7 @@ pub struct VarianceSplit {
 /// Saltelli design its `A` and `B` rows, which are independent draws).
 pub fn correlations(e: &Inputs, notes: &mut Vec<String>) -> Vec<Correlations> {
     if e.inputs.is_empty() {
-        notes.push("no input varies: no sensitivity measures".into());
+        notes.push("no input varies over the runs used: no sensitivity measures".into());
         return Vec::new();
     }
     let mut out = Vec::new();
