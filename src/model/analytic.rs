@@ -48,17 +48,26 @@ fn failed(message: String) -> RunOutput {
 fn delay_of(inputs: &RunInputs, default: Duration) -> Result<Duration, RunOutput> {
     match inputs.get(DELAY_INPUT) {
         None => Ok(default),
-        Some(s) => Duration::try_from_secs_f64(s).map_err(|_| failed(format!("{DELAY_INPUT} = {s} is not a duration >= 0"))),
+        Some(s) => Duration::try_from_secs_f64(s)
+            .map_err(|_| failed(format!("{DELAY_INPUT} = {s} is not a duration >= 0"))),
     }
 }
 
 /// Reads `x1..x{k}`; a missing one fails the run.
 fn xs(inputs: &RunInputs, k: usize) -> Result<Vec<f64>, RunOutput> {
-    (1..=k).map(|i| inputs.get(&format!("x{i}")).ok_or_else(|| failed(format!("missing input x{i}")))).collect()
+    (1..=k)
+        .map(|i| inputs.get(&format!("x{i}")).ok_or_else(|| failed(format!("missing input x{i}"))))
+        .collect()
 }
 
 /// Evaluates `f` after the delay, as a one-output run.
-fn run(inputs: &RunInputs, ctx: &RunContext, default_delay: Duration, k: usize, f: impl Fn(&[f64]) -> f64) -> RunOutput {
+fn run(
+    inputs: &RunInputs,
+    ctx: &RunContext,
+    default_delay: Duration,
+    k: usize,
+    f: impl Fn(&[f64]) -> f64,
+) -> RunOutput {
     let result = (|| {
         let delay = delay_of(inputs, default_delay)?;
         let x = xs(inputs, k)?;
@@ -77,7 +86,9 @@ fn run(inputs: &RunInputs, ctx: &RunContext, default_delay: Duration, k: usize, 
 /// Inputs `x1, x2, x3`; optional inputs `a`, `b` override the model's own (default 7 and 0.1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ishigami {
+    /// Coefficient of the `sin^2 x2` term (default 7).
     pub a: f64,
+    /// Coefficient of the `x3^4 sin x1` term (default 0.1).
     pub b: f64,
     /// Default per-run delay (overridden by the `delay_s` input).
     pub delay: Duration,
@@ -160,7 +171,10 @@ impl SobolG {
             return Err(InputError::new("model.a", "needs at least one coefficient"));
         }
         if let Some((i, v)) = a.iter().enumerate().find(|(_, v)| !(v.is_finite() && **v >= 0.0)) {
-            return Err(InputError::new(format!("model.a[{i}]"), format!("{v} is outside the allowed range [0, inf)")));
+            return Err(InputError::new(
+                format!("model.a[{i}]"),
+                format!("{v} is outside the allowed range [0, inf)"),
+            ));
         }
         Ok(SobolG { a, delay: Duration::ZERO })
     }
