@@ -18,6 +18,9 @@ pub struct Tornado<'a> {
     pub x_label: &'a str,
     pub inputs: Vec<String>,
     pub series: Vec<BarSeries>,
+    /// The widest x range shown (e.g. [-1, 1] for correlations): a wild interval of a small
+    /// sample runs to the frame instead of squeezing every bar.
+    pub limit: (f64, f64),
 }
 
 const ROW_H: f64 = 34.0;
@@ -38,7 +41,7 @@ impl Tornado<'_> {
             .iter()
             .flat_map(|s| s.values.iter().chain(&s.lo).chain(&s.hi).copied())
             .chain([0.0]);
-        let x = Axis::fit(ends, Scale::Linear, self.x_label);
+        let x = Axis::fit(ends.map(|v| v.clamp(self.limit.0, self.limit.1)), Scale::Linear, self.x_label);
         let y = Axis::new(0.0, rows.len().max(1) as f64, Scale::Linear, "");
         let widest = self.inputs.iter().map(|s| s.chars().count()).max().unwrap_or(4) as f64;
         let left = (6.5 * widest + 16.0).max(64.0);
@@ -67,10 +70,13 @@ impl Tornado<'_> {
                 let (lo, hi) = (s.lo[i], s.hi[i]);
                 if lo.is_finite() && hi.is_finite() {
                     let ym = (py0 + py1) / 2.0;
-                    let whisker = Style { stroke: "#333333", stroke_width: 1.2, ..Style::default() };
+                    // An interval running past the axis is dashed and has no end tick there.
+                    let clipped = |e: f64| !chart.panel.x.contains(e);
+                    let dash = if clipped(lo) || clipped(hi) { Some("3 2") } else { None };
+                    let whisker = Style { stroke: "#333333", stroke_width: 1.2, dash, ..Style::default() };
                     chart.svg.line(chart.px(lo), ym, chart.px(hi), ym, whisker);
-                    for e in [lo, hi] {
-                        chart.svg.line(chart.px(e), ym - 3.0, chart.px(e), ym + 3.0, whisker);
+                    for e in [lo, hi].into_iter().filter(|e| !clipped(*e)) {
+                        chart.svg.line(chart.px(e), ym - 3.0, chart.px(e), ym + 3.0, Style { dash: None, ..whisker });
                     }
                 }
             }
@@ -93,7 +99,7 @@ mod tests {
             BarSeries { label: "b".into(), values: vec![0.05, 0.2, 0.5], lo: vec![f64::NAN; 3], hi: vec![f64::NAN; 3] },
         ];
         assert_eq!(order(3, &s), vec![1, 2, 0]);
-        let t = Tornado { title: "t", x_label: "x", inputs: vec!["x1".into(), "x2".into(), "x3".into()], series: s };
+        let t = Tornado { title: "t", x_label: "x", inputs: vec!["x1".into(), "x2".into(), "x3".into()], series: s, limit: (-1.0, 1.0) };
         let svg = t.render();
         // Six bars, two legend boxes (below the plot, no legend panel), background and frame.
         assert_eq!(svg.matches("<rect").count(), 6 + 2 + 2);

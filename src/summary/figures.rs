@@ -133,6 +133,7 @@ fn tornados(summary: &Summary, name: &str) -> Vec<Figure> {
             x_label: "coefficient",
             inputs: c.iter().map(|r| r.input.clone()).collect(),
             series: vec![series("Spearman", &|r| r.spearman), series("PRCC", &|r| r.prcc), series("SRC", &|r| r.src)],
+            limit: (-1.05, 1.05),
         };
         out.push(Figure {
             file: format!("tornado_{}.svg", slug(name)),
@@ -153,6 +154,7 @@ fn tornados(summary: &Summary, name: &str) -> Vec<Figure> {
             x_label: "index",
             inputs: s.iter().map(|r| r.input.clone()).collect(),
             series: vec![series("S1", &|r| r.s1), series("ST", &|r| r.st)],
+            limit: (-0.1, 1.1),
         };
         out.push(Figure {
             file: format!("sobol_{}.svg", slug(name)),

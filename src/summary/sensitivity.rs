@@ -112,6 +112,13 @@ pub fn correlations(e: &Inputs, notes: &mut Vec<String>) -> Vec<Correlations> {
             notes.push(format!("`{name}` takes one value over the runs: no sensitivity measures"));
             continue;
         }
+        if rows.len() < 10 * e.inputs.len() {
+            notes.push(format!(
+                "`{name}`: {} runs for {} inputs: correlation measures and their intervals are rough (a rule of thumb asks for 10 runs per input)",
+                rows.len(),
+                e.inputs.len()
+            ));
+        }
         let columns: Vec<&[f64]> = x.iter().map(Vec::as_slice).collect();
         let m = stats::correlation_sensitivity(&columns, &y, &e.options.bootstrap(e.seed(super::CORRELATION_STREAM, k)));
         for (j, input) in e.inputs.iter().enumerate() {
