@@ -6,6 +6,7 @@ pub mod plan;
 pub mod run;
 pub mod sim;
 pub mod status;
+pub mod study;
 pub mod summarize;
 pub mod verify;
 
@@ -35,6 +36,8 @@ pub enum Command {
     Status(status::Args),
     /// Turn a results folder into distribution, validation and sensitivity reports.
     Summarize(summarize::Args),
+    /// Plan (or reuse the plan), run what is missing, and summarize: a whole study in one command.
+    Study(study::Args),
 }
 
 /// Runs the command. Input errors ([`crate::error::InputError`]) exit with 2, other errors with 1.
@@ -48,6 +51,7 @@ pub fn main() -> ExitCode {
         Command::Run(a) => run::run(a),
         Command::Status(a) => status::run(a),
         Command::Summarize(a) => summarize::run(a),
+        Command::Study(a) => study::run(a),
     };
     match result {
         Ok(code) => code,
