@@ -66,9 +66,18 @@ fn max_runs_bounds_one_invocation() {
     write(&root, "slow.toml", &STUDY.replace("delay_s = 0.4", "delay_s = 0.0"));
     uq_ok(&root, &["plan", "slow.toml", "--out", "m"]);
     let m = root.join("m");
-    uq_ok(&root, &["run", "m", "--jobs", "2", "--max-runs", "3"]);
+    let out = uq_ok(&root, &["run", "m", "--jobs", "2", "--max-runs", "3", "--json"]);
     assert_eq!(all_rows(&m).len(), 3);
+    // --json: one object a line, the last one the end of this invocation.
+    let text = String::from_utf8(out.stdout).unwrap();
+    let last: serde_json::Value = serde_json::from_str(text.lines().last().unwrap()).unwrap();
+    assert_eq!(last["event"], "finished");
+    assert_eq!((last["total"].as_u64(), last["ok"].as_u64(), last["finished_here"].as_u64()), (Some(4), Some(3), Some(3)));
     uq_ok(&root, &["run", "m", "--jobs", "2"]);
     assert_eq!(all_rows(&m).len(), 4);
     assert_each_run_once(&m);
+    // Not a results folder: an input error.
+    let out = uq(&root, &["run", "nowhere"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("nowhere is not a results folder"));
 }

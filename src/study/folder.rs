@@ -189,7 +189,9 @@ pub fn plan_frame<'a>(
 
 pub fn read_manifest(dir: &Path) -> anyhow::Result<Manifest> {
     let path = dir.join(MANIFEST_FILE);
-    let text = fs::read_to_string(&path).with_context(|| format!("{} is not a results folder", dir.display()))?;
+    let text = fs::read_to_string(&path).map_err(|e| {
+        InputError::new("", format!("{} is not a results folder (no manifest.json: {e}); make one with `uq plan STUDY.toml`", dir.display()))
+    })?;
     serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))
 }
 
