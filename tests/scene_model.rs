@@ -81,6 +81,7 @@ fn a_settled_placement_is_reused_exactly_when_the_fill_inputs_agree() {
     let c = run(&second, &[("pp.restitution", 0.9), ("pw.static_friction_deg", 20.0)], 5, None);
     assert_eq!(c.get("settle_reused"), Some(1.0));
     assert_ne!(physics(&a), physics(&c));
+    assert_ne!(a.get("dt_s"), c.get("dt_s"), "each run's restitution sets its discharge's dt");
     assert_eq!(a.get("sim_settle_s"), c.get("sim_settle_s"), "the same settle");
 
     // A different fill-stage input, or seed, settles anew.

@@ -503,7 +503,7 @@ pub fn discharge(s: &SceneConfig, settled: &Settled, reused: bool, ctl: &Control
     let run_pp = contact_params(s, &s.pp, s.stiffness.kn_pp);
     let run_pw = contact_params(s, &s.pw, s.stiffness.kn_pw);
     if (run_pp, run_pw) != (world.config().pp, world.config().pw) {
-        world = swap_contact_params(world, run_pp, run_pw).map_err(scene_field)?;
+        world.set_contact_params(run_pp, run_pw).map_err(scene_field)?;
     }
     if let Some(lip) = geometry::lip(s) {
         add_wall(&mut world, &lip)?;
@@ -594,43 +594,9 @@ fn measure(world: &World, s: &SceneConfig, status: Status, message: String, n_re
     }
 }
 
-/// Gives a world new contact parameters, keeping its particles, walls and contact history.
-///
-/// WORKAROUND: the engine has no public way to change a world's contact parameters, so this goes
-/// through the world's serialised form: the parameters, the material table and the timing are
-/// replaced (both derived by the engine's own public functions) and a neighbour rebuild is
-/// requested so every pair's cached physics is derived anew. `serde_json::Value` holds f64
-/// exactly, so nothing else changes by a bit. To be replaced by an engine method.
-fn swap_contact_params(world: World, pp: ContactParams, pw: ContactParams) -> Result<World, InputError> {
-    let materials = crate::dem::MaterialTable::new(&pp, &pw)?;
-    let timing = crate::dem::timestep::timing(world.config().time_step, &materials, world.particles(), false)?;
-    let json = |r: Result<serde_json::Value, serde_json::Error>| r.expect("engine state serialises");
-    let mut v = json(serde_json::to_value(&world));
-    // Refuse rather than silently miss a field if the engine's state layout changes.
-    if let Some(missing) = ["config", "materials", "timing", "needs_rebuild"].into_iter().find(|k| v.get(k).is_none()) {
-        return Err(InputError::new("", format!("internal: the engine's world has no `{missing}` to set")));
-    }
-    v["config"]["pp"] = json(serde_json::to_value(pp));
-    v["config"]["pw"] = json(serde_json::to_value(pw));
-    v["materials"] = json(serde_json::to_value(materials));
-    v["timing"] = json(serde_json::to_value(timing));
-    v["needs_rebuild"] = serde_json::Value::Bool(true);
-    serde_json::from_value(v).map_err(|e| InputError::new("", format!("internal: changing contact parameters: {e}")))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn settled_tiny() -> Settled {
-        let text = std::fs::read_to_string("tests/data/scene-tiny.toml").unwrap();
-        let mut s = SceneConfig::from_toml_str(&text).unwrap();
-        s.particles.count = 20;
-        match settle(&s, 4, &Control::default(), &mut Quiet).unwrap() {
-            SettleEnd::Settled(st) => *st,
-            SettleEnd::Failed(o) => panic!("{}", o.message),
-        }
-    }
 
     #[test]
     fn rest_needs_low_energy_and_a_steady_count_for_the_whole_hold() {
@@ -649,26 +615,5 @@ mod tests {
         assert!(!r.at_rest(1.0, 0.5, 9));
         assert!(!r.at_rest(1.4, 0.5, 9));
         assert!(r.at_rest(1.5, 0.5, 9));
-    }
-
-    /// The workaround must give the world exactly what a world built with the new parameters has
-    /// (parameters, material table, time step), and keep its particles and contact history.
-    #[test]
-    fn swapping_contact_params_matches_a_world_built_with_them() {
-        let st = settled_tiny();
-        let old = st.world.clone();
-        let mut pp = old.config().pp;
-        pp.restitution = 0.5;
-        pp.static_friction_deg = 20.0;
-        pp.dynamic_friction_deg = 10.0;
-        let pw = old.config().pw;
-        let new = swap_contact_params(old.clone(), pp, pw).unwrap();
-        assert_eq!(new.config().pp, pp);
-        assert_eq!(*new.materials(), crate::dem::MaterialTable::new(&pp, &pw).unwrap());
-        let fresh_timing = crate::dem::timestep::timing(old.config().time_step, new.materials(), old.particles(), false).unwrap();
-        assert_eq!(new.timing(), fresh_timing);
-        assert_ne!(new.dt(), old.dt(), "lower restitution, longer collision, larger dt");
-        assert_eq!(new.positions(), old.positions());
-        assert_eq!(new.contact_count(), old.contact_count(), "contacts (and their history) kept");
     }
 }
