@@ -151,3 +151,12 @@ fn a_changed_study_is_refused_against_its_plan() {
 fn super_parts_empty(results: &Path) -> bool {
     parts(results).is_empty()
 }
+
+#[test]
+fn a_bad_validation_table_is_refused_at_plan_time() {
+    // Found by `uq plan`, not first by `uq summarize` after every run has been paid for.
+    let unknown_output = format!("{GOOD}\n[validation]\noutput = \"z\"\nexperiment = \"table2.experiment\"\n");
+    refused("errors-validation-output", &unknown_output, &["validation.output", "\"z\" is not an output of model ishigami"]);
+    let unknown_figures = format!("{GOOD}\n[validation]\noutput = \"y\"\nexperiment = \"table2.experimnt\"\n");
+    refused("errors-validation-figures", &unknown_figures, &["validation.experiment", "did you mean \"table2.experiment\""]);
+}

@@ -54,9 +54,7 @@ impl ReposeModel {
     /// The scene with a run's inputs applied, validated as a scene file is.
     pub fn scene_for(&self, inputs: &RunInputs) -> Result<SceneConfig, InputError> {
         let mut scene = self.scene.clone();
-        for (name, value) in inputs.names.iter().zip(inputs.values) {
-            scene.set(name, *value)?;
-        }
+        scene.set_many(inputs.names.iter().map(String::as_str).zip(inputs.values.iter().copied()))?;
         Ok(scene)
     }
 

@@ -21,55 +21,78 @@ impl SceneConfig {
     /// Sets a field from a number (a study's input). Integer fields need an integral value,
     /// booleans 0 or 1.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), InputError> {
-        self.set_with(name, |old| match old {
-            Value::Float(_) => Ok(Value::Float(value)),
-            Value::Integer(_) if value.fract() == 0.0 && value >= 0.0 && value <= i64::MAX as f64 => {
-                Ok(Value::Integer(value as i64))
-            }
-            Value::Integer(_) => Err(format!("{value} is not a non-negative integer")),
-            Value::Boolean(_) if value == 0.0 || value == 1.0 => Ok(Value::Boolean(value == 1.0)),
-            Value::Boolean(_) => Err(format!("{value} is not a boolean (0 or 1)")),
-            _ => Err("is not a number field".to_string()),
-        })
+        self.set_many([(name, value)])
+    }
+
+    /// Sets several fields from numbers and validates the result once, as a whole: a run that
+    /// lowers a static friction angle together with its dynamic one is judged by both new values,
+    /// never by one new value against the other's old one.
+    pub fn set_many<'a>(&mut self, values: impl IntoIterator<Item = (&'a str, f64)>) -> Result<(), InputError> {
+        self.edit(values, number_leaf)
     }
 
     /// Sets a field from text (`uq sim --set name=text`): a number, or `true`/`false`.
     pub fn set_str(&mut self, name: &str, text: &str) -> Result<(), InputError> {
-        let text = text.trim();
-        self.set_with(name, |old| match old {
-            Value::Float(_) => text.parse::<f64>().map(Value::Float).map_err(|_| format!("`{text}` is not a number")),
-            Value::Integer(_) => text
-                .parse::<i64>()
-                .ok()
-                .filter(|v| *v >= 0)
-                .map(Value::Integer)
-                .ok_or_else(|| format!("`{text}` is not a non-negative integer")),
-            Value::Boolean(_) => {
-                text.parse::<bool>().map(Value::Boolean).map_err(|_| format!("`{text}` is not true or false"))
-            }
-            _ => Err("is not a settable field".to_string()),
-        })
+        self.edit([(name, text)], text_leaf)
     }
 
-    /// Applies `name=value` assignments in order (the `--set` form).
+    /// Applies `name=value` assignments (the `--set` form), validated together like [`Self::set_many`].
     pub fn apply_assignments<'a>(&mut self, sets: impl IntoIterator<Item = &'a str>) -> Result<(), InputError> {
-        for s in sets {
-            let (name, value) = s
-                .split_once('=')
-                .ok_or_else(|| InputError::new(s.trim(), "expected name=value, e.g. pp.restitution=0.8"))?;
-            self.set_str(name.trim(), value)?;
-        }
-        Ok(())
+        let pairs = sets
+            .into_iter()
+            .map(|s| {
+                s.split_once('=')
+                    .map(|(name, value)| (name.trim(), value))
+                    .ok_or_else(|| InputError::new(s.trim(), "expected name=value, e.g. pp.restitution=0.8"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        self.edit(pairs, text_leaf)
     }
 
-    fn set_with(&mut self, name: &str, convert: impl FnOnce(&Value) -> Result<Value, String>) -> Result<(), InputError> {
+    /// Replaces each named leaf of the scene's TOML tree, then reads the tree back and validates
+    /// it exactly as a scene file is. Nothing changes unless all of it is valid.
+    fn edit<'a, T>(
+        &mut self,
+        items: impl IntoIterator<Item = (&'a str, T)>,
+        convert: fn(&Value, T) -> Result<Value, String>,
+    ) -> Result<(), InputError> {
         let mut root = tree(self);
-        let leaf = leaf_mut(&mut root, name).ok_or_else(|| unknown(name))?;
-        *leaf = convert(leaf).map_err(|m| InputError::new(name, m))?;
-        let scene: SceneConfig = root.try_into().map_err(|e: toml::de::Error| InputError::new(name, e.message()))?;
+        let mut last = "";
+        for (name, v) in items {
+            let leaf = leaf_mut(&mut root, name).ok_or_else(|| unknown(name))?;
+            *leaf = convert(leaf, v).map_err(|m| InputError::new(name, m))?;
+            last = name;
+        }
+        let scene: SceneConfig = root.try_into().map_err(|e: toml::de::Error| InputError::new(last, e.message()))?;
         scene.validate()?;
         *self = scene;
         Ok(())
+    }
+}
+
+fn number_leaf(old: &Value, value: f64) -> Result<Value, String> {
+    match old {
+        Value::Float(_) => Ok(Value::Float(value)),
+        Value::Integer(_) if value.fract() == 0.0 && value >= 0.0 && value <= i64::MAX as f64 => Ok(Value::Integer(value as i64)),
+        Value::Integer(_) => Err(format!("{value} is not a non-negative integer")),
+        Value::Boolean(_) if value == 0.0 || value == 1.0 => Ok(Value::Boolean(value == 1.0)),
+        Value::Boolean(_) => Err(format!("{value} is not a boolean (0 or 1)")),
+        _ => Err("is not a number field".to_string()),
+    }
+}
+
+fn text_leaf(old: &Value, text: &str) -> Result<Value, String> {
+    let text = text.trim();
+    match old {
+        Value::Float(_) => text.parse::<f64>().map(Value::Float).map_err(|_| format!("`{text}` is not a number")),
+        Value::Integer(_) => text
+            .parse::<i64>()
+            .ok()
+            .filter(|v| *v >= 0)
+            .map(Value::Integer)
+            .ok_or_else(|| format!("`{text}` is not a non-negative integer")),
+        Value::Boolean(_) => text.parse::<bool>().map(Value::Boolean).map_err(|_| format!("`{text}` is not true or false")),
+        _ => Err("is not a settable field".to_string()),
     }
 }
 
@@ -131,6 +154,24 @@ mod tests {
         assert_eq!(s.particles.count, 200);
         s.set("fill.use_run_materials", 1.0).unwrap();
         assert!(s.fill.use_run_materials);
+    }
+
+    #[test]
+    fn a_joint_change_is_judged_as_a_whole() {
+        // Both angles below the file's dynamic 16.5 deg: set one at a time, the first would leave
+        // static < dynamic; together they are a valid contact.
+        let mut s = SceneConfig::default_scene();
+        assert!(s.clone().set("pw.static_friction_deg", 10.0).is_err());
+        s.set_many([("pw.static_friction_deg", 10.0), ("pw.dynamic_friction_deg", 5.0)]).unwrap();
+        assert_eq!((s.pw.static_friction_deg, s.pw.dynamic_friction_deg), (10.0, 5.0));
+        let mut t = SceneConfig::default_scene();
+        t.apply_assignments(["pw.static_friction_deg=10", "pw.dynamic_friction_deg=5"]).unwrap();
+        assert_eq!(s, t);
+        // and a joint change that is invalid changes nothing
+        let base = SceneConfig::default_scene();
+        let mut u = base.clone();
+        assert!(u.set_many([("pw.static_friction_deg", 10.0), ("pw.dynamic_friction_deg", 12.0)]).is_err());
+        assert_eq!(u, base);
     }
 
     #[test]

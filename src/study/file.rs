@@ -252,6 +252,25 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
             ),
         ));
     }
+    // Refused now, not when summarizing: a plan must not be written for a study whose report
+    // cannot be made.
+    if let Some(v) = &raw.validation {
+        let spec = crate::summary::parse_validation(v, path)?;
+        let outputs = model.output_names();
+        let named = std::iter::once(("validation.output", &spec.output))
+            .chain(spec.outputs.iter().flatten().map(|o| ("validation.outputs", o)));
+        for (field, name) in named {
+            if !outputs.contains(name) {
+                let hint = crate::error::nearest(name, outputs.iter().map(String::as_str))
+                    .map(|n| format!(" (did you mean {n:?}?)"))
+                    .unwrap_or_default();
+                return Err(InputError::new(
+                    field,
+                    format!("{name:?} is not an output of model {}{hint}; its outputs: {}", raw.model, outputs.join(", ")),
+                ));
+            }
+        }
+    }
     Ok(Study {
         path: path.to_path_buf(),
         source: source.to_string(),
