@@ -5,6 +5,7 @@
 //! verified against known answers in seconds.
 
 pub mod analytic;
+pub mod command;
 pub mod repose;
 
 use std::sync::atomic::AtomicBool;
