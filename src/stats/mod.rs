@@ -16,6 +16,7 @@ pub mod regression;
 pub mod seed;
 pub mod sensitivity;
 pub mod sobol_indices;
+pub mod two_sample;
 pub mod variance_split;
 pub mod vv20;
 
