@@ -51,6 +51,10 @@ struct RawCommand {
     scene: Option<String>,
     #[serde(default)]
     values: BTreeMap<String, f64>,
+    /// A file name: uq's own initial placement of the scene for the run's placement seed, as a
+    /// LAMMPS text dump, so both codes start from the same spheres.
+    #[serde(default)]
+    placement: Option<String>,
     outputs: BTreeMap<String, OutputSpec>,
     #[serde(default)]
     primary: Vec<String>,
@@ -132,7 +136,8 @@ enum Reader {
 #[derive(Debug, Clone, PartialEq)]
 enum Piece {
     Text(String),
-    Slot(String),
+    /// A placeholder and the line it is on (for errors).
+    Slot(String, usize),
 }
 
 #[derive(Debug, Clone)]
@@ -156,6 +161,7 @@ pub struct CommandModel {
     /// Every file read, by the path written in the study (what [`CommandModel::freeze`] writes).
     sources: BTreeMap<String, Vec<u8>>,
     lines: Vec<Vec<Vec<Piece>>>,
+    placement: Option<String>,
     /// Resolved programs (argv[0]) of each line.
     programs: Vec<PathBuf>,
     outputs: Vec<(String, Reader)>,
@@ -244,7 +250,7 @@ impl CommandModel {
             base.insert(k.clone(), *v);
         }
 
-        let mut names_in_run = Vec::new();
+        let mut names_in_run: Vec<String> = raw.placement.iter().cloned().collect();
         let mut templates = Vec::new();
         for written in &raw.templates {
             let text = String::from_utf8(read("templates", written)?)
@@ -318,6 +324,7 @@ impl CommandModel {
             files,
             sources,
             lines: parsed_lines,
+            placement: raw.placement,
             programs,
             outputs,
             primary: raw.primary,
@@ -331,25 +338,31 @@ impl CommandModel {
             kept: AtomicUsize::new(0),
         };
         model.check_placeholders()?;
+        if model.placement.is_some() {
+            let defined = |n: &str| model.base.contains_key(n) || model.inputs.iter().any(|i| i == n);
+            if let Some(missing) = PLACEMENT_NEEDS.iter().find(|n| !defined(n)) {
+                return Err(err("placement", format!("uq's placement needs {missing}; expected a scene (command.scene) or command.values that define {}", PLACEMENT_NEEDS.join(", "))));
+            }
+        }
         Ok(model)
     }
 
     /// Every placeholder must name something the study defines or uq derives from it.
     fn check_placeholders(&self) -> Result<(), InputError> {
         let known = self.known_names();
-        let mut uses: Vec<(String, &str, &str)> = Vec::new();
+        let mut uses: Vec<(&str, String, &str)> = Vec::new();
         for t in &self.templates {
             for p in &t.pieces {
-                if let Piece::Slot(s) = p {
-                    uses.push(("templates".into(), t.name.as_str(), s));
+                if let Piece::Slot(s, line) = p {
+                    uses.push(("templates", format!("{} line {line}", t.name), s));
                 }
             }
         }
         for line in &self.lines {
             for arg in line {
                 for p in arg {
-                    if let Piece::Slot(s) = p {
-                        uses.push(("run".into(), "the command line", s));
+                    if let Piece::Slot(s, _) = p {
+                        uses.push(("run", "the command line".into(), s));
                     }
                 }
             }
@@ -461,6 +474,10 @@ impl CommandModel {
             fs::write(dir.join(&t.name), text)
                 .map_err(|e| RunFailure::failed(format!("run {run_id}: cannot write {}: {e}", t.name)))?;
         }
+        if let Some(name) = &self.placement {
+            let text = placement_dump(&values_numbers(&values), inputs.seeds.placement).map_err(|m| RunFailure::failed(format!("run {run_id}: {m}")))?;
+            fs::write(dir.join(name), text).map_err(|e| RunFailure::failed(format!("run {run_id}: cannot write {name}: {e}")))?;
+        }
         for (name, bytes) in &self.files {
             fs::write(dir.join(name), bytes).map_err(|e| RunFailure::failed(format!("run {run_id}: cannot write {name}: {e}")))?;
             copy_mode(name, dir);
@@ -472,11 +489,16 @@ impl CommandModel {
             let shown = std::iter::once(line_program(line)).chain(args.iter().cloned()).collect::<Vec<_>>().join(" ");
             let end = self.supervise(program, &args, dir, ctx, deadline)?;
             if let Some(why) = end.failure() {
-                let tail = tail_lines(&dir.join("stderr.txt"), self.stderr_lines);
+                // Some codes (LAMMPS) report errors on stdout: its tail stands in for an empty stderr.
+                let (stream, tail) = ["stderr", "stdout"]
+                    .iter()
+                    .map(|s| (*s, tail_lines(&dir.join(format!("{s}.txt")), self.stderr_lines)))
+                    .find(|(_, t)| !t.is_empty())
+                    .unwrap_or(("stderr", String::new()));
                 let status = if end == Ended::Deadline || end == Ended::Cancelled { Status::Timeout } else { Status::Failed };
                 let mut m = format!("run {run_id}: `{shown}` {why}");
                 if !tail.is_empty() {
-                    m.push_str(&format!("; stderr tail:\n{tail}"));
+                    m.push_str(&format!("; {stream} tail:\n{tail}"));
                 }
                 return Err(RunFailure { status, message: m, outputs: Vec::new() });
             }
@@ -738,6 +760,36 @@ fn derive(nums: &mut BTreeMap<String, f64>, relation: DampingRelation) -> Result
     Ok(())
 }
 
+/// The scene fields uq's initial placement is made from.
+const PLACEMENT_NEEDS: [&str; 6] =
+    ["particles.count", "particles.diameter", "box.length", "box.width", "fill.top", "placement.max_attempts"];
+
+fn values_numbers(values: &BTreeMap<String, String>) -> BTreeMap<String, f64> {
+    values.iter().filter_map(|(k, v)| v.parse().ok().map(|x| (k.clone(), x))).collect()
+}
+
+/// uq's own initial placement (the scene's fill: random sequential, seeded by the placement
+/// seed) as a LAMMPS text dump (`read_dump FILE 0 x y z box no add keep`). Numbers are written
+/// to round-trip exactly.
+fn placement_dump(nums: &BTreeMap<String, f64>, seed: u64) -> Result<String, String> {
+    let get = |n: &str| nums.get(n).copied().ok_or(format!("the placement needs {n}"));
+    let (n, r) = (get("particles.count")? as usize, 0.5 * get("particles.diameter")?);
+    let hi = [get("box.length")?, get("box.width")?, get("fill.top")?];
+    let centres = crate::scene::placement::random_sequential(n, r, hi, seed, get("placement.max_attempts")? as u64)
+        .map_err(|e| format!("only {} of {n} particles fit below fill.top = {} m after {} random trials", e.placed, hi[2], e.attempts))?;
+    let mut out = format!(
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n0 {}\n0 {}\n0 {}\nITEM: ATOMS id type x y z radius\n",
+        centres.len(),
+        format_number(hi[0]),
+        format_number(hi[1]),
+        format_number(hi[2])
+    );
+    for (i, c) in centres.iter().enumerate() {
+        out.push_str(&format!("{} 1 {} {} {} {}\n", i + 1, format_number(c[0]), format_number(c[1]), format_number(c[2]), format_number(r)));
+    }
+    Ok(out)
+}
+
 /// Splits a template into text and `{name}` placeholders. `{{` and `}}` are literal braces, and
 /// `${...}` (shell, LAMMPS and LIGGGHTS variables) passes through untouched.
 fn parse_template(text: &str) -> Result<Vec<Piece>, String> {
@@ -774,7 +826,7 @@ fn parse_template(text: &str) -> Result<Vec<Piece>, String> {
                 if !lit.is_empty() {
                     pieces.push(Piece::Text(std::mem::take(&mut lit)));
                 }
-                pieces.push(Piece::Slot(name.to_string()));
+                pieces.push(Piece::Slot(name.to_string(), line_of(i)));
                 while chars.peek().is_some_and(|&(j, _)| j <= i + end) {
                     chars.next();
                 }
@@ -795,16 +847,16 @@ fn render(pieces: &[Piece], values: &BTreeMap<String, String>) -> String {
         .map(|p| match p {
             Piece::Text(t) => t.as_str(),
             // Every placeholder was checked against the known names when the model was built.
-            Piece::Slot(s) => values.get(s).map(String::as_str).unwrap_or("nan"),
+            Piece::Slot(s, _) => values.get(s).map(String::as_str).unwrap_or("nan"),
         })
         .collect()
 }
 
 /// The shortest text that reads back as exactly `v` (Rust's `{:e}` round-trips), in a form every
-/// simulator's parser takes.
+/// simulator's parser takes; whole numbers are written as integers.
 fn format_number(v: f64) -> String {
     if v.is_finite() && v == v.trunc() && v.abs() < 1e15 {
-        format!("{v:.1}")
+        format!("{v:.0}") // a count stays an integer (LAMMPS refuses `800.0` atoms)
     } else {
         format!("{v:e}")
     }
@@ -1113,9 +1165,9 @@ mod tests {
             p,
             vec![
                 Piece::Text("a ".into()),
-                Piece::Slot("pp.restitution".into()),
+                Piece::Slot("pp.restitution".into(), 1),
                 Piece::Text(" b {x} ${lmp} $x ".into()),
-                Piece::Slot("seed".into()),
+                Piece::Slot("seed".into(), 1),
             ]
         );
         assert!(parse_template("x {a b}").unwrap_err().contains("line 1"));
@@ -1129,7 +1181,8 @@ mod tests {
             let s = format_number(v);
             assert_eq!(s.parse::<f64>().unwrap().to_bits(), v.to_bits(), "{v} -> {s}");
         }
-        assert_eq!(format_number(2.0e8), "200000000.0");
+        assert_eq!(format_number(2.0e8), "200000000");
+        assert_eq!(format_number(800.0), "800");
     }
 
     #[test]
