@@ -857,8 +857,10 @@ fn render(pieces: &[Piece], values: &BTreeMap<String, String>) -> String {
 fn format_number(v: f64) -> String {
     if v.is_finite() && v == v.trunc() && v.abs() < 1e15 {
         format!("{v:.0}") // a count stays an integer (LAMMPS refuses `800.0` atoms)
+    } else if (1e-5..1e15).contains(&v.abs()) {
+        format!("{v}") // shortest round-trip decimal: 0.809, 3.5e-1 would read badly
     } else {
-        format!("{v:e}")
+        format!("{v:e}") // shortest round-trip with an exponent: 1e-9, not 0.000000001
     }
 }
 
