@@ -76,6 +76,10 @@ fn lammps_deck_runs_a_few_hundred_steps() {
     let out = model.evaluate(&inputs, &ctx);
     assert_eq!(out.status, Status::NotSettled, "{}", out.message);
     let log = std::fs::read_to_string(run_dir.join("log.lammps")).unwrap();
+    // LAMMPS's own timing of each chunk, for the record (docs/external.md quotes it).
+    for l in log.lines().filter(|l| l.starts_with("Loop time") || l.starts_with("Performance")) {
+        println!("{l}");
+    }
     assert!(log.contains("fix wlip all wall/gran/region") && log.contains("fix             evaporate"), "discharge reached");
     let _ = std::fs::remove_dir_all(&results);
 }
