@@ -446,7 +446,7 @@ impl CommandModel {
         out.insert("seed31".into(), seed31(s.run).to_string());
         out.insert("placement_seed31".into(), seed31(s.placement).to_string());
         out.insert("run_id".into(), run_id.to_string());
-        out.insert("run_dir".into(), run_dir.display().to_string());
+        out.insert("run_dir".into(), std::path::absolute(run_dir).unwrap_or_else(|_| run_dir.to_path_buf()).display().to_string());
         Ok(out)
     }
 
