@@ -138,7 +138,7 @@ fn new_contact_params_keep_history_and_match_a_fresh_world() {
     let after: Vec<_> = w.neighbour_list().pair_states().filter(|(_, _, h)| h.touching).map(|(i, j, h)| (w.ids()[i], w.ids()[j], h.spring)).collect();
     let key = |v: &[(u64, u64, Vec3)]| {
         let mut v: Vec<_> = v.iter().map(|&(a, b, s)| if a < b { (a, b, s) } else { (b, a, -s) }).collect();
-        v.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+        v.sort_by_key(|x| (x.0, x.1));
         v
     };
     let (a, b) = (key(&springs), key(&after));
@@ -150,4 +150,16 @@ fn new_contact_params_keep_history_and_match_a_fresh_world() {
         assert!((x.2 - y.2).norm() <= 1e-12 * x.2.norm().max(1e-300), "spring of ({}, {}) changed", x.0, x.1);
     }
     w.step_n(100).unwrap();
+}
+
+#[test]
+fn a_world_emptied_by_removal_keeps_stepping() {
+    let specs: Vec<_> = (0..5).map(|k| ParticleSpec::new(Vec3::new(0.02 * k as f64, 0.0, 0.1), 0.005, 1111.0)).collect();
+    let mut w = World::new(config(), &specs).unwrap();
+    w.add_wall(Wall::plane(Vec3::ZERO, Vec3::new(0.0, 0.0, 1.0)).unwrap());
+    assert_eq!(w.remove_particles_where(|_| true), 5);
+    assert!(w.is_empty());
+    w.step_n(10).unwrap();
+    assert_eq!(w.kinetic_energy_translational(), 0.0);
+    assert_eq!(w.particle_steps(), 0);
 }
