@@ -77,7 +77,7 @@ impl RunReport {
 /// (Ctrl-C: running runs stop and are given back) or `max_runs` is reached.
 pub fn run(dir: &Path, opts: &RunOptions, cancel: &AtomicBool) -> anyhow::Result<RunReport> {
     let results = Results::open(dir)?;
-    let model = registry::build(&results.manifest.model, results.scene().as_deref())?;
+    let model = registry::build_results(&results)?;
     if model.output_names() != results.manifest.outputs {
         anyhow::bail!(
             "model {} now reports outputs {:?}, the plan was made for {:?}: plan again with this code version",

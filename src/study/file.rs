@@ -91,6 +91,9 @@ struct RawStudy {
     validation: Option<toml::Value>,
     #[serde(default)]
     claim_chunk: Option<u64>,
+    /// The `command` model's table (docs/external.md).
+    #[serde(default)]
+    command: Option<toml::Value>,
 }
 
 /// A validated study.
@@ -114,6 +117,8 @@ pub struct Study {
     /// Runs per claim, if the study sets it (else the model's default, see
     /// [`super::registry::claim_chunk`]). Changes how work is shared, never a result.
     pub claim_chunk: Option<u64>,
+    /// The `[command]` table of a `command` study.
+    pub command: Option<toml::Value>,
 }
 
 impl Study {
@@ -190,7 +195,16 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
         }
         (None, false) => None,
     };
-    let model = (entry.build)(scene.as_deref()).map_err(|e| InputError::new("scene", format!("{e:#}")))?;
+    let model: Box<dyn crate::model::Model> = match (raw.model.as_str(), &raw.command) {
+        ("command", table) => {
+            let mut leaves = Vec::new();
+            flatten_inputs(&raw.inputs, "", &mut leaves)?;
+            let names: Vec<String> = leaves.into_iter().map(|(n, _)| n).collect();
+            Box::new(registry::build_command(table.as_ref(), path, &names, false)?)
+        }
+        (_, Some(_)) => return Err(InputError::new("command", format!("model {} takes no [command] table", raw.model))),
+        _ => (entry.build)(scene.as_deref()).map_err(|e| InputError::new("scene", format!("{e:#}")))?,
+    };
     let known = model.input_names();
 
     let mut inputs = Vec::new();
@@ -264,6 +278,7 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
         friction_policy: raw.dynamic_exceeds_static,
         validation: raw.validation,
         claim_chunk: raw.claim_chunk,
+        command: raw.command,
     })
 }
 

@@ -65,7 +65,7 @@ pub enum PlanOutcome {
 
 /// Writes the results folder for `study` at `dir`, or refuses if `dir` holds a different plan.
 pub fn write_plan(study: &Study, plan: &Plan, dir: &Path) -> anyhow::Result<PlanOutcome> {
-    let model = super::registry::build(&study.model, study.scene.as_deref())?;
+    let model = super::registry::build_study(study)?;
     let scene = match &study.scene {
         Some(p) => Some(fs::read(p).with_context(|| format!("reading the scene {}", p.display()))?),
         None => None,
@@ -126,6 +126,7 @@ pub fn write_plan(study: &Study, plan: &Plan, dir: &Path) -> anyhow::Result<Plan
     fs::create_dir(&tmp)?;
     let result = (|| -> anyhow::Result<()> {
         write_file(&tmp.join(STUDY_FILE), study.source.as_bytes())?;
+        super::registry::freeze(study, &tmp)?;
         if let Some(s) = &scene {
             write_file(&tmp.join(SCENE_FILE), s)?;
         }

@@ -47,6 +47,13 @@ pub const MODELS: &[ModelEntry] = &[
         },
     },
     ModelEntry {
+        name: "command",
+        needs_scene: false,
+        fast: false,
+        about: "an external program (LAMMPS, a script) run per sample, configured by the study's [command] table",
+        build: |_| anyhow::bail!("the command model is built from its study's [command] table (registry::build_study)"),
+    },
+    ModelEntry {
         name: "noop",
         needs_scene: false,
         fast: true,
@@ -74,4 +81,50 @@ pub fn claim_chunk(entry: &ModelEntry, n_runs: u64) -> u64 {
 /// Builds the model a study names.
 pub fn build(name: &str, scene: Option<&Path>) -> anyhow::Result<Box<dyn Model>> {
     (entry(name)?.build)(scene)
+}
+
+/// The `command` model of a study's `[command]` table; `frozen` reads its files from the results
+/// folder that holds `study_file` (see `CommandModel::freeze`) instead of beside the study.
+pub fn build_command(
+    table: Option<&toml::Value>,
+    study_file: &Path,
+    inputs: &[String],
+    frozen: bool,
+) -> Result<crate::model::command::CommandModel, InputError> {
+    use crate::model::command::CommandModel;
+    let table = table.ok_or_else(|| {
+        InputError::new("command", "model command needs a [command] table (docs/external.md)").in_file(study_file)
+    })?;
+    if frozen {
+        CommandModel::from_frozen(table, study_file, inputs)
+    } else {
+        CommandModel::from_study(table, study_file, inputs)
+    }
+}
+
+/// Builds the model a validated study names.
+pub fn build_study(study: &super::Study) -> anyhow::Result<Box<dyn Model>> {
+    match study.model.as_str() {
+        "command" => Ok(Box::new(build_command(study.command.as_ref(), &study.path, &study.input_names(), false)?)),
+        name => build(name, study.scene.as_deref()),
+    }
+}
+
+/// Writes what a `command` study's runs read (templates, files, scene) into the results folder
+/// being planned at `dir`; nothing for other models.
+pub fn freeze(study: &super::Study, dir: &Path) -> anyhow::Result<()> {
+    if study.model == "command" {
+        build_command(study.command.as_ref(), &study.path, &study.input_names(), false)?.freeze(dir)?;
+    }
+    Ok(())
+}
+
+/// Builds the model of a planned results folder (a `command` study from its frozen files).
+pub fn build_results(results: &super::Results) -> anyhow::Result<Box<dyn Model>> {
+    if results.manifest.model != "command" {
+        return build(&results.manifest.model, results.scene().as_deref());
+    }
+    let study_file = results.dir.join(super::folder::STUDY_FILE);
+    let doc: toml::Table = std::fs::read_to_string(&study_file)?.parse()?;
+    Ok(Box::new(build_command(doc.get("command"), &study_file, &results.input_names, true)?))
 }
