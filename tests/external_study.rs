@@ -103,7 +103,8 @@ fn run_timeout_kills_a_hanging_command() {
 
 #[test]
 fn bad_input_is_refused_by_plan_with_nothing_written() {
-    let cases: [(&str, Box<dyn Fn(String) -> String>, &str); 3] = [
+    type Edit = Box<dyn Fn(String) -> String>;
+    let cases: [(&str, Edit, &str); 3] = [
         ("external-bad-placeholder", Box::new(|s: String| s.replace("templates = [\"params.txt\"]", "templates = [\"bad.txt\"]")), "command.templates: bad.txt line 1: {x3} names no input of the study"),
         ("external-bad-program", Box::new(|s: String| s.replace("run = [\"python3\"", "run = [\"no-such-simulator-xyz\"")), "command.run: program \"no-such-simulator-xyz\" is not found on PATH"),
         ("external-no-table", Box::new(|s: String| s[..s.find("[command]").unwrap()].to_string()), "command: model command needs a [command] table"),

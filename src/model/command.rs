@@ -311,7 +311,7 @@ impl CommandModel {
                 return Err(err("timeout_s", format!("{t} is outside the allowed range (0, inf) s")));
             }
         }
-        if !(raw.max_run_mb > 0.0) {
+        if raw.max_run_mb.is_nan() || raw.max_run_mb <= 0.0 {
             return Err(err("max_run_mb", format!("{} is outside the allowed range (0, inf) MB", raw.max_run_mb)));
         }
 
@@ -990,9 +990,9 @@ fn read_output(r: &Reader, dir: &Path) -> Result<String, String> {
         Reader::KeyValue { file, key } => {
             let text = read(file)?;
             text.lines()
+                .rev()
                 .filter_map(|l| l.split_once('=').or_else(|| l.split_once(':')))
-                .filter(|(k, _)| k.trim() == key)
-                .last()
+                .find(|(k, _)| k.trim() == key)
                 .map(|(_, v)| v.trim().to_string())
                 .ok_or(format!("no line {key} = ..."))
         }
