@@ -5,6 +5,7 @@ pub mod bench;
 pub mod plan;
 pub mod run;
 pub mod sim;
+pub mod slurm;
 pub mod status;
 pub mod study;
 pub mod summarize;
@@ -32,6 +33,8 @@ pub enum Command {
     Plan(plan::Args),
     /// Execute a plan's missing runs on a work pool (resumable, cooperative).
     Run(run::Args),
+    /// Run a study on a Slurm cluster: a job array of `uq run --worker` tasks.
+    Slurm(slurm::Args),
     /// Show done / failed / claimed / pending runs of a results folder.
     Status(status::Args),
     /// Turn a results folder into distribution, validation and sensitivity reports.
@@ -49,6 +52,7 @@ pub fn main() -> ExitCode {
         Command::Sim(a) => sim::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Run(a) => run::run(a),
+        Command::Slurm(a) => slurm::run(a),
         Command::Status(a) => status::run(a),
         Command::Summarize(a) => summarize::run(a),
         Command::Study(a) => study::run(a),
