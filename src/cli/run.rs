@@ -39,6 +39,10 @@ pub struct Args {
     /// Progress as JSON lines on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Run as a batch worker (what `uq slurm` submits): progress as JSON lines for the task's
+    /// log, `--jobs` from `SLURM_CPUS_PER_TASK`, and a first line saying who and where it is.
+    #[arg(long)]
+    pub worker: bool,
 }
 
 /// A study file names its default results folder, which must hold a plan of exactly this study.
@@ -68,10 +72,32 @@ fn seconds(field: &str, s: f64) -> anyhow::Result<Duration> {
         .ok_or_else(|| crate::error::InputError::new(field, format!("{s} is not a positive number of seconds")).into())
 }
 
+/// The cores Slurm gave this task (`SLURM_CPUS_PER_TASK`), if it runs under Slurm.
+fn slurm_cpus() -> anyhow::Result<Option<usize>> {
+    match std::env::var("SLURM_CPUS_PER_TASK") {
+        Ok(s) => s.trim().parse::<usize>().map(Some).map_err(|_| {
+            crate::error::InputError::new("SLURM_CPUS_PER_TASK", format!("{s:?} is not a whole number of cores")).into()
+        }),
+        Err(_) => Ok(None),
+    }
+}
+
+/// The first line of a worker's log: which host, pid, Slurm task and folder.
+fn worker_banner(dir: &Path, jobs: usize) -> String {
+    let me = crate::runner::claims::Worker::this();
+    let var = |k: &str| std::env::var(k).ok();
+    let task = match (var("SLURM_ARRAY_JOB_ID"), var("SLURM_ARRAY_TASK_ID"), var("SLURM_JOB_ID")) {
+        (Some(a), Some(t), _) => format!(", Slurm task {a}_{t}"),
+        (_, _, Some(j)) => format!(", Slurm job {j}"),
+        _ => String::new(),
+    };
+    format!("uq worker {}{task}: {jobs} jobs on {} ({})", me.id(), dir.display(), crate::CODE_VERSION)
+}
+
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let dir = resolve(&args.dir)?;
     let mut opts = RunOptions::default();
-    if let Some(j) = args.jobs {
+    if let Some(j) = args.jobs.or(if args.worker { slurm_cpus()? } else { None }) {
         if j == 0 {
             return Err(crate::error::InputError::new("--jobs", "must be at least 1").into());
         }
@@ -83,7 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     opts.stale_after = seconds("--stale-after", args.stale_after)?;
     opts.batch_rows = args.batch_rows.max(1);
     opts.wait_for_others = !args.no_wait;
-    opts.progress = if args.json {
+    opts.progress = if args.json || args.worker {
         ProgressMode::Json
     } else if std::io::stderr().is_terminal() {
         ProgressMode::Bar
@@ -91,15 +117,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ProgressMode::Quiet
     };
 
-    // First Ctrl-C: stop claiming, let running runs stop and give them back, write what is done.
-    // Second: leave at once (claims of this dead pid are taken over by the next run).
+    if args.worker {
+        eprintln!("{}", worker_banner(&dir, opts.jobs));
+    }
+
+    // First Ctrl-C or SIGTERM (Slurm's time limit, preemption, scancel): stop claiming, let
+    // running runs stop and give them back, write what is done. Second: leave at once (claims of
+    // this dead pid are taken over by the next run).
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = cancel.clone();
     ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::SeqCst) {
             std::process::exit(130);
         }
-        eprintln!("stopping: finishing part files (Ctrl-C again to leave at once)");
+        eprintln!("stopping: finishing part files, giving unfinished runs back (signal again to leave at once)");
     })?;
 
     let report = runner::run(&dir, &opts, &cancel)?;
