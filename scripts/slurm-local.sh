@@ -45,7 +45,7 @@ free_port() {
 start_munge() {
     command -v munged >/dev/null && id munge >/dev/null 2>&1 || return 1
     local m=$dir/munge
-    mkdir -p "$m" && chmod 700 "$m"
+    mkdir -p "$m" && chmod 755 "$m"  # munged wants its socket folder searchable by all
     if [ ! -s /etc/munge/munge.key ]; then return 1; fi
     cp /etc/munge/munge.key "$m/munge.key" && chmod 400 "$m/munge.key"
     chown -R munge: "$m" || return 1
@@ -89,6 +89,8 @@ TaskPlugin=task/none
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
 SelectType=select/cons_tres
+# cores only: with memory as a resource too, each task would ask for the whole node's memory
+SelectTypeParameters=CR_Core
 SchedulerParameters=batch_sched_delay=0
 MpiDefault=none
 ReturnToService=2

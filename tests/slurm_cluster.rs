@@ -1,0 +1,209 @@
+//! `uq slurm` against a real Slurm: a throwaway single-node cluster from Debian's packages
+//! (`scripts/slurm-local.sh`), a job array of `uq run --worker` tasks over one results folder.
+//! Known answer: a local `uq run` of the same study; every run must be recorded exactly once, with
+//! bitwise the same values, also when one task is cancelled in the middle of its runs.
+//!
+//! Where Slurm cannot be installed or started, each test prints `SKIPPED: ...` straight to
+//! stderr (not captured by the test harness) and returns; with `UQ_REQUIRE_SLURM=1` it fails instead.
+
+mod runner_support;
+use runner_support::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// One cluster at a time: the tests share the machine's cores and the daemons' ports.
+static ONE_CLUSTER: Mutex<()> = Mutex::new(());
+
+struct Cluster {
+    dir: PathBuf,
+}
+
+impl Cluster {
+    /// Starts a cluster with its state under `dir`; `None` (after a loud message) if it cannot.
+    fn start(dir: &Path) -> Option<Cluster> {
+        let out = Command::new(script()).args(["start", dir.to_str().unwrap()]).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        if out.status.code() == Some(77) || !out.status.success() {
+            let why = stderr.lines().find(|l| l.starts_with("SKIPPED:")).unwrap_or(stderr.trim()).to_string();
+            if std::env::var("UQ_REQUIRE_SLURM").is_ok_and(|v| v == "1") {
+                panic!("Slurm is required (UQ_REQUIRE_SLURM=1) but did not start: {why}");
+            }
+            let _ = writeln!(std::io::stderr(), "\nSKIPPED: slurm_cluster: no Slurm here: {why}\n");
+            return None;
+        }
+        Some(Cluster { dir: dir.to_path_buf() })
+    }
+
+    fn conf(&self) -> PathBuf {
+        self.dir.join("slurm.conf")
+    }
+
+    /// A Slurm client command (or `uq`) talking to this cluster.
+    fn cmd(&self, program: &str, cwd: &Path) -> Command {
+        let mut c = Command::new(program);
+        c.env("SLURM_CONF", self.conf()).current_dir(cwd);
+        c
+    }
+
+    fn uq(&self, cwd: &Path, args: &[&str]) -> String {
+        let out = self.cmd(env!("CARGO_BIN_EXE_uq"), cwd).args(args).output().unwrap();
+        assert!(out.status.success(), "uq {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    }
+
+    fn text(&self, program: &str, args: &[&str]) -> String {
+        let out = self.cmd(program, &self.dir).args(args).output().unwrap();
+        assert!(out.status.success(), "{program} {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    }
+
+    /// Each array task's (JobState, ExitCode), from `scontrol show job` (no accounting here).
+    fn tasks(&self, job: &str) -> Vec<(String, String, String)> {
+        let text = self.text("scontrol", &["show", "job", "-o", job]);
+        let field = |line: &str, k: &str| {
+            line.split_whitespace().find_map(|w| w.strip_prefix(k)).unwrap_or("").to_string()
+        };
+        let mut v: Vec<_> = text
+            .lines()
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| (field(l, "ArrayTaskId="), field(l, "JobState="), field(l, "ExitCode=")))
+            .collect();
+        v.sort();
+        v
+    }
+
+    /// Waits until the job has left the queue.
+    fn wait_gone(&self, job: &str, limit: Duration) {
+        let t = Instant::now();
+        while !self.text("squeue", &["-h", "-j", job]).trim().is_empty() {
+            assert!(t.elapsed() < limit, "job {job} still queued after {limit:?}: {:?}\n{}", self.tasks(job), self.logs());
+            std::thread::sleep(Duration::from_millis(200));
+        }
+    }
+
+    fn logs(&self) -> String {
+        ["slurmctld.log", "slurmd.log"]
+            .iter()
+            .map(|f| {
+                let s = std::fs::read_to_string(self.dir.join(f)).unwrap_or_default();
+                let tail: Vec<&str> = s.lines().rev().take(15).collect();
+                format!("--- {f} (tail)\n{}", tail.into_iter().rev().collect::<Vec<_>>().join("\n"))
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+}
+
+impl Drop for Cluster {
+    fn drop(&mut self) {
+        let _ = Command::new(script()).args(["stop", self.dir.to_str().unwrap()]).status();
+    }
+}
+
+fn script() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/slurm-local.sh")
+}
+
+/// A noop study whose runs each sleep `delay` seconds, so tasks overlap and can be cut mid-run.
+fn study(name: &str, n: u64, delay: f64) -> String {
+    format!(
+        r#"
+name = "{name}"
+model = "noop"
+seed = 61
+claim_chunk = 1
+
+[design]
+kind = "lhs"
+n = {n}
+
+[inputs]
+x1 = {{ dist = "uniform", low = 0.0, high = 1.0 }}
+x2 = {{ dist = "normal", mean = 2.0, sd = 0.5 }}
+delay_s = {delay}
+"#
+    )
+}
+
+/// Plans the study twice: `results/<name>` for the cluster, `local` run here as the known answer.
+fn plan_both(c: &Cluster, root: &Path, name: &str, n: u64, delay: f64) -> (PathBuf, PathBuf) {
+    write(root, "s.toml", &study(name, n, delay));
+    c.uq(root, &["plan", "s.toml"]);
+    c.uq(root, &["plan", "s.toml", "--out", "local"]);
+    c.uq(root, &["run", "local", "--jobs", "2"]);
+    (root.join("results").join(name), root.join("local"))
+}
+
+fn assert_complete_once(results: &Path, local: &Path, n: usize) {
+    let rows = all_rows(results);
+    assert_eq!(rows.len(), n, "every run recorded exactly once (rows: {:?})", rows.iter().map(|r| r.0).collect::<Vec<_>>());
+    assert_each_run_once(results);
+    assert_same_results(results, local);
+}
+
+fn status(c: &Cluster, results: &Path) -> serde_json::Value {
+    serde_json::from_str(&c.uq(results, &["status", ".", "--json"])).unwrap()
+}
+
+#[test]
+fn an_array_of_workers_does_every_run_once_with_the_local_results() {
+    let _one = ONE_CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let root = scratch("slurm-array");
+    let Some(c) = Cluster::start(&root.join("cluster")) else { return };
+    let (results, local) = plan_both(&c, &root, "array", 24, 0.2);
+
+    let job = c.uq(&root, &["slurm", "results/array", "--tasks", "2", "--time", "00:05:00"]).trim().to_string();
+    assert!(job.parse::<u64>().is_ok(), "sbatch --parsable gives the job id, got {job:?}");
+    c.wait_gone(&job, Duration::from_secs(60));
+
+    let tasks = c.tasks(&job);
+    assert_eq!(tasks.len(), 2, "{tasks:?}");
+    for (task, state, exit) in &tasks {
+        assert_eq!((state.as_str(), exit.as_str()), ("COMPLETED", "0:0"), "task {task}");
+        let log = std::fs::read_to_string(results.join(format!("slurm/{job}_{task}.log"))).unwrap();
+        assert!(log.contains(&format!("Slurm task {job}_{task}")), "the worker names its task in its log:\n{log}");
+        assert!(log.contains(r#""event":"finished""#), "the worker logs its progress as JSON lines:\n{log}");
+    }
+    assert_complete_once(&results, &local, 24);
+    assert_eq!(workers(&results).len(), 2, "both tasks ran at once and shared the runs");
+    let s = status(&c, &results);
+    assert_eq!((s["ok"].as_u64(), s["pending"].as_u64(), s["claimed"].as_u64()), (Some(24), Some(0), Some(0)), "{s}");
+}
+
+#[test]
+fn a_task_cancelled_mid_run_loses_nothing() {
+    let _one = ONE_CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let root = scratch("slurm-cancel");
+    let Some(c) = Cluster::start(&root.join("cluster")) else { return };
+    let (results, local) = plan_both(&c, &root, "cancel", 30, 0.4);
+
+    let job = c.uq(&root, &["slurm", "results/cancel", "--tasks", "2"]).trim().to_string();
+    // Cancel task 1 once it is running and both workers have recorded runs.
+    let t = Instant::now();
+    loop {
+        let running = c.tasks(&job).iter().filter(|(_, s, _)| s == "RUNNING").count();
+        if running == 2 && workers(&results).len() == 2 {
+            break;
+        }
+        assert!(t.elapsed() < Duration::from_secs(40), "both tasks never ran: {:?}\n{}", c.tasks(&job), c.logs());
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let mid = status(&c, &results);
+    assert_eq!(mid["claims"].as_array().unwrap().len(), 2, "one claim per worker while both run: {mid}");
+    c.text("scancel", &[&format!("{job}_1")]);
+    c.wait_gone(&job, Duration::from_secs(60));
+
+    let tasks = c.tasks(&job);
+    assert_eq!(tasks[0].1, "COMPLETED", "{tasks:?}");
+    assert_eq!(tasks[1].1, "CANCELLED", "{tasks:?}");
+    let log = std::fs::read_to_string(results.join(format!("slurm/{job}_1.log"))).unwrap();
+    assert!(log.contains("giving unfinished runs back"), "the cancelled worker stopped on SIGTERM:\n{log}");
+    let done_before = all_rows(&results).len();
+    assert_complete_once(&results, &local, 30);
+    assert_eq!(done_before, 30);
+    let s = status(&c, &results);
+    assert_eq!((s["ok"].as_u64(), s["pending"].as_u64()), (Some(30), Some(0)), "{s}");
+}
