@@ -173,15 +173,23 @@ fn an_array_of_workers_does_every_run_once_with_the_local_results() {
     assert_eq!((s["ok"].as_u64(), s["pending"].as_u64(), s["claimed"].as_u64()), (Some(24), Some(0), Some(0)), "{s}");
 }
 
-#[test]
-fn a_task_cancelled_mid_run_loses_nothing() {
-    let _one = ONE_CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
-    let root = scratch("slurm-cancel");
-    let Some(c) = Cluster::start(&root.join("cluster")) else { return };
-    let (results, local) = plan_both(&c, &root, "cancel", 30, 0.4);
+/// How task 1 is stopped in the middle of its runs.
+enum Stop {
+    /// `scancel` of the array element: Slurm sends SIGTERM, as at a time limit or preemption.
+    Scancel,
+    /// SIGKILL to the worker process, as good as a node failure: nothing runs after it.
+    Kill,
+}
 
-    let job = c.uq(&root, &["slurm", "results/cancel", "--tasks", "2"]).trim().to_string();
-    // Cancel task 1 once it is running and both workers have recorded runs.
+/// Submits 2 tasks over 30 runs of 0.4 s, stops task 1 once both have recorded runs, waits for
+/// the array and checks that the study is complete and equal to a local run.
+fn cancel_one_task(name: &str, stop: Stop, check: impl FnOnce(&str, &Path)) {
+    let _one = ONE_CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let root = scratch(&format!("slurm-{name}"));
+    let Some(c) = Cluster::start(&root.join("cluster")) else { return };
+    let (results, local) = plan_both(&c, &root, name, 30, 0.4);
+
+    let job = c.uq(&root, &["slurm", &format!("results/{name}"), "--tasks", "2"]).trim().to_string();
     let t = Instant::now();
     loop {
         let running = c.tasks(&job).iter().filter(|(_, s, _)| s == "RUNNING").count();
@@ -193,17 +201,47 @@ fn a_task_cancelled_mid_run_loses_nothing() {
     }
     let mid = status(&c, &results);
     assert_eq!(mid["claims"].as_array().unwrap().len(), 2, "one claim per worker while both run: {mid}");
-    c.text("scancel", &[&format!("{job}_1")]);
+    let log1 = results.join(format!("slurm/{job}_1.log"));
+    match stop {
+        Stop::Scancel => {
+            c.text("scancel", &[&format!("{job}_1")]);
+        }
+        Stop::Kill => {
+            // The log's first line: "uq worker HOST:PID, Slurm task ...".
+            let log = std::fs::read_to_string(&log1).unwrap();
+            let pid = log.split_whitespace().nth(2).and_then(|w| w.trim_end_matches(',').rsplit(':').next()).unwrap();
+            assert!(Command::new("kill").args(["-KILL", pid]).status().unwrap().success(), "kill -KILL {pid}");
+        }
+    }
     c.wait_gone(&job, Duration::from_secs(60));
 
     let tasks = c.tasks(&job);
-    assert_eq!(tasks[0].1, "COMPLETED", "{tasks:?}");
-    assert_eq!(tasks[1].1, "CANCELLED", "{tasks:?}");
-    let log = std::fs::read_to_string(results.join(format!("slurm/{job}_1.log"))).unwrap();
-    assert!(log.contains("giving unfinished runs back"), "the cancelled worker stopped on SIGTERM:\n{log}");
-    let done_before = all_rows(&results).len();
+    assert_eq!(tasks[0].1, "COMPLETED", "the other task finished the study: {tasks:?}");
+    assert_ne!(tasks[1].1, "COMPLETED", "{tasks:?}");
+    check(&std::fs::read_to_string(&log1).unwrap(), &results.join("claims"));
     assert_complete_once(&results, &local, 30);
-    assert_eq!(done_before, 30);
     let s = status(&c, &results);
     assert_eq!((s["ok"].as_u64(), s["pending"].as_u64()), (Some(30), Some(0)), "{s}");
+}
+
+/// Slurm's own cancel (SIGTERM, as at a time limit or preemption): the worker gives its run back.
+#[test]
+fn a_task_cancelled_mid_run_loses_nothing() {
+    cancel_one_task("cancel", Stop::Scancel, |log, _| {
+        assert!(log.contains("giving unfinished runs back"), "the cancelled worker stopped on SIGTERM:\n{log}");
+    });
+}
+
+/// A task killed outright (SIGKILL, as by a node failure): its claim stays `running` under a dead
+/// pid, and the other worker takes it over.
+#[test]
+fn a_task_killed_mid_run_has_its_claim_taken_over() {
+    cancel_one_task("kill", Stop::Kill, |log, claims| {
+        assert!(!log.contains("giving unfinished runs back"), "SIGKILL leaves no time to give anything back:\n{log}");
+        let taken_over = std::fs::read_dir(claims)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".g0"))
+            .count();
+        assert!(taken_over >= 1, "the killed worker's claim was taken over (a generation-0 marker)");
+    });
 }
