@@ -201,6 +201,8 @@ fn cancel_one_task(name: &str, stop: Stop, check: impl FnOnce(&str, &Path)) {
     }
     let mid = status(&c, &results);
     assert_eq!(mid["claims"].as_array().unwrap().len(), 2, "one claim per worker while both run: {mid}");
+    let live: Vec<_> = mid["workers"].as_array().unwrap().iter().filter(|w| w["stale"] == false).collect();
+    assert_eq!(live.len(), 2, "uq status names both live workers: {mid}");
     let log1 = results.join(format!("slurm/{job}_1.log"));
     match stop {
         Stop::Scancel => {

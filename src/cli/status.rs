@@ -48,6 +48,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let stale: u64 = running.iter().filter(|(stale, _, _)| *stale).map(|(_, open, _)| open).sum();
     let pending = total.saturating_sub(ok + failed + claimed);
     let m = &results.manifest;
+    // One line per worker: a fast model's worker holds many chunks, a cluster has many workers.
+    let mut workers: BTreeMap<(String, u32), WorkerLine> = BTreeMap::new();
+    for (stale, open, c) in &running {
+        let w = workers.entry((c.host.clone(), c.pid)).or_insert(WorkerLine {
+            claims: 0,
+            unrecorded: 0,
+            started: f64::INFINITY,
+            heartbeat: f64::NEG_INFINITY,
+            stale: true,
+        });
+        w.claims += 1;
+        w.unrecorded += open;
+        w.started = w.started.min(c.started);
+        w.heartbeat = w.heartbeat.max(c.heartbeat);
+        w.stale &= *stale;
+    }
 
     if args.json {
         let claims: Vec<_> = running
@@ -57,9 +73,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                        "since_s": now - c.started, "heartbeat_age_s": now - c.heartbeat, "stale": stale})
             })
             .collect();
+        let workers: Vec<_> = workers
+            .iter()
+            .map(|((host, pid), w)| {
+                json!({"host": host, "pid": pid, "claims": w.claims, "unrecorded": w.unrecorded,
+                       "since_s": now - w.started, "heartbeat_age_s": now - w.heartbeat, "stale": w.stale})
+            })
+            .collect();
         let out = json!({"study": m.study, "model": m.model, "n_runs": total, "ok": ok, "failed": failed,
                          "failed_by_status": by_status, "claimed": claimed, "stale": stale, "pending": pending,
-                         "claims": claims});
+                         "workers": workers, "claims": claims});
         println!("{out}");
         return Ok(ExitCode::SUCCESS);
     }
@@ -69,13 +92,31 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!("  failed   {failed:>8}{}", if detail.is_empty() { String::new() } else { format!("  ({})", detail.join(", ")) });
     println!("  claimed  {claimed:>8}{}", if stale > 0 { format!("  (+ {stale} stale, to be taken over)") } else { String::new() });
     println!("  pending  {pending:>8}  (stale claims count as pending)");
+    if !workers.is_empty() {
+        println!("  workers holding claims:");
+    }
+    for ((host, pid), w) in &workers {
+        println!(
+            "    {host}:{pid}  {} claims, {} unrecorded runs  since {}  heartbeat {:.0} s ago{}",
+            w.claims,
+            w.unrecorded,
+            ago(now - w.started),
+            now - w.heartbeat,
+            if w.stale { "  STALE (dead or silent: taken over by the next worker)" } else { "" }
+        );
+    }
+    if workers.len() < running.len() || running.len() > 20 {
+        println!("  claims:");
+    } else {
+        return Ok(ExitCode::SUCCESS);
+    }
     for (stale, open, c) in running.iter().take(20) {
         let runs = if c.n_runs == 1 { format!("run {}", c.run_id) } else { format!("runs {}..{}", c.run_id, c.run_id + c.n_runs) };
         println!(
-            "    {runs:<18} {open} unrecorded  {}:{}  since {:.0} s  heartbeat {:.0} s ago{}",
+            "    {runs:<18} {open} unrecorded  {}:{}  since {}  heartbeat {:.0} s ago{}",
             c.host,
             c.pid,
-            now - c.started,
+            ago(now - c.started),
             now - c.heartbeat,
             if *stale { "  STALE" } else { "" }
         );
@@ -84,4 +125,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!("    ... and {} more claims", running.len() - 20);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+struct WorkerLine {
+    claims: u64,
+    unrecorded: u64,
+    /// Unix seconds: its oldest claim's start and its latest heartbeat.
+    started: f64,
+    heartbeat: f64,
+    /// Every claim of it is stale.
+    stale: bool,
+}
+
+/// `42 s`, `12 min`, `3.5 h` ago.
+fn ago(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.0} s")
+    } else if s < 7200.0 {
+        format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
 }
