@@ -34,7 +34,7 @@ pub struct Args {
     #[arg(long)]
     pub mem: Option<String>,
     /// Further sbatch options, e.g. '--account=proj --qos=short' (repeatable).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub extra_sbatch: Vec<String>,
     /// Print the batch script instead of writing and submitting it.
     #[arg(long)]
