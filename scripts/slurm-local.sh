@@ -29,7 +29,7 @@ install() {
     [ "$(id -u)" = 0 ] || skip "Slurm is not installed and installing it needs root (apt-get install slurmctld slurmd slurm-client munge)"
     command -v apt-get >/dev/null || skip "Slurm is not installed and there is no apt-get to install it"
     echo "installing slurmctld slurmd slurm-client munge (apt-get)" >&2
-    { apt-get -o DPkg::Lock::Timeout=300 update -qq && DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=300 install -y -qq --no-install-recommends \
+    { apt-get -o DPkg::Lock::Timeout=120 update -qq && DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=120 install -y -qq --no-install-recommends \
         slurmctld slurmd slurm-client munge; } >"$dir/apt.log" 2>&1 \
         || skip "apt-get install of Slurm failed (see $dir/apt.log)"
 }

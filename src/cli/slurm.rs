@@ -259,7 +259,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&slurm_dir)?;
     let script = slurm_dir.join("array.sbatch");
     write_atomic(&script, &job.script())?;
-    let out = Command::new(&sbatch).arg("--parsable").arg(&script).output().map_err(|e| {
+    let out = Command::new(sbatch).arg("--parsable").arg(&script).output().map_err(|e| {
         anyhow::anyhow!(
             "cannot start {}: {e} (run this on a Slurm login node, or use --dry-run to print the script; it is in {})",
             sbatch,
