@@ -1,4 +1,4 @@
-//! A `uq run` killed (SIGKILL) or interrupted (SIGINT) in the middle of a study, then run again,
+//! A `uq run` killed (SIGKILL) or interrupted (SIGINT, SIGTERM) in the middle of a study, then run again,
 //! ends with exactly the results of an uninterrupted run: every run recorded once, bit for bit
 //! the same numbers, whatever the worker count.
 
@@ -73,16 +73,26 @@ fn sigkill_in_the_middle_then_resume_gives_the_uninterrupted_results() {
 
 #[test]
 fn ctrl_c_stops_cleanly_and_the_next_run_finishes_the_study() {
-    let root = scratch("resume-sigint");
+    stop_cleanly_then_finish("INT");
+}
+
+/// SIGTERM (what Slurm sends at a time limit, on preemption and `scancel`) is a Ctrl-C.
+#[test]
+fn sigterm_stops_cleanly_like_ctrl_c() {
+    stop_cleanly_then_finish("TERM");
+}
+
+fn stop_cleanly_then_finish(sig: &str) {
+    let root = scratch(&format!("resume-sig{sig}"));
     let reference = planned(&root, "ref", 1);
     uq_ok(&root, &["run", "ref", "--jobs", "3"]);
 
     let b = planned(&root, "b", 1);
     let mut child = spawn(&root, &["run", "b", "--jobs", "2", "--batch-rows", "3"]);
     wait_for_rows(&b, 4, Duration::from_secs(20));
-    signal(&child, "INT");
+    signal(&child, sig);
     let status = wait_exit(&mut child, Duration::from_secs(10));
-    assert_eq!(status.code(), Some(130), "Ctrl-C exits with 130");
+    assert_eq!(status.code(), Some(130), "SIG{sig} stops cleanly with exit code 130");
     let partial = all_rows(&b).len();
     assert!(partial < 30, "Ctrl-C came too late to test anything ({partial} rows)");
     // Stopped runs were given back, finished ones written: no claim is left running.
