@@ -39,29 +39,46 @@ pub fn sphere_sphere(d: Vec3, d2: f64, cut: f64) -> Option<Contact> {
     Some(Contact { normal, overlap: cut - dist })
 }
 
-/// Sphere at `x` (radius `r`) against a wall's solid box.
+/// Sphere at `x` (radius `r`) against a wall's solid box, with the feature it touches.
 #[inline(always)]
 pub fn sphere_wall(wall: &Wall, x: Vec3, r: f64) -> Option<(Contact, WallFeature)> {
-    let d = x - wall.centre;
-    let mut q = [0.0; 3];
-    let mut diff = [0.0; 3];
-    let mut clamped = 0;
+    let (c, closest) = wall_contact(wall, x, r)?;
+    let Some((p, diff)) = closest else { return Some((c, WallFeature::Inside)) };
     // Axes on which the closest point lies on the box's boundary: 1 face, 2 edge, 3 corner
     // (a rectangle's normal axis always counts: its half thickness is 0).
-    let mut on_boundary = 0;
-    let mut dist2 = 0.0;
-    for k in 0..3 {
+    let on_boundary = (0..3).filter(|&k| p[k].abs() == wall.half[k]).count();
+    let clamped = diff.iter().filter(|d| **d != 0.0).count();
+    let feature = match on_boundary.max(clamped) {
+        1 => WallFeature::Face,
+        2 => WallFeature::Edge,
+        _ => WallFeature::Corner,
+    };
+    Some((c, feature))
+}
+
+/// The contact alone (the force loop's path): `None` if apart, else the contact and, unless
+/// the centre is inside the box, the closest point's box coordinates `p` and `p - q` per axis (`q` the centre's).
+/// Each axis rejects on its own (`|q_k| - h_k > r`), the rectangle's normal axis (2) first: most
+/// listed particles that do not touch a wall are too far from its plane, one dot product.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub fn wall_contact(wall: &Wall, x: Vec3, r: f64) -> Option<(Contact, Option<([f64; 3], [f64; 3])>)> {
+    let d = x - wall.centre;
+    let mut q = [0.0; 3];
+    let mut p = [0.0; 3];
+    let mut diff = [0.0; 3];
+    for k in [2, 0, 1] {
         q[k] = wall.axes[k].dot(d);
         let h = wall.half[k];
-        let p = q[k].clamp(-h, h);
-        diff[k] = p - q[k];
-        on_boundary += usize::from(p.abs() == h);
-        if diff[k] != 0.0 {
-            clamped += 1;
-            dist2 += diff[k] * diff[k];
+        if q[k].abs() - h > r {
+            return None;
         }
+        p[k] = q[k].clamp(-h, h);
+        diff[k] = p[k] - q[k];
     }
-    if clamped == 0 {
+    // Summed in axis order (0, 1, 2) whatever the test order: the same bits as before.
+    let dist2 = diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2];
+    if diff == [0.0; 3] {
         // Centre inside the box: leave through the nearest face.
         let (mut best, mut depth) = (0, f64::INFINITY);
         #[allow(clippy::needless_range_loop)]
@@ -74,17 +91,12 @@ pub fn sphere_wall(wall: &Wall, x: Vec3, r: f64) -> Option<(Contact, WallFeature
         }
         let sign = if q[best] >= 0.0 { 1.0 } else { -1.0 };
         let normal = wall.axes[best] * -sign;
-        return Some((Contact { normal, overlap: r + depth }, WallFeature::Inside));
+        return Some((Contact { normal, overlap: r + depth }, None));
     }
     if dist2 > r * r {
         return None;
     }
     let dist = dist2.sqrt();
     let normal = (wall.axes[0] * diff[0] + wall.axes[1] * diff[1] + wall.axes[2] * diff[2]) * (1.0 / dist);
-    let feature = match on_boundary.max(clamped) {
-        1 => WallFeature::Face,
-        2 => WallFeature::Edge,
-        _ => WallFeature::Corner,
-    };
-    Some((Contact { normal, overlap: r - dist }, feature))
+    Some((Contact { normal, overlap: r - dist }, Some((p, diff))))
 }

@@ -1,7 +1,7 @@
 //! The force stage: every listed pair through its geometry and the contact law, forces and
 //! torques accumulated on the particles. Sphere-sphere and sphere-wall share the law.
 
-use super::contact_geometry::{sphere_sphere, sphere_wall};
+use super::contact_geometry::{sphere_sphere, wall_contact};
 use super::contact_law::{LawCoefficients, evaluate, separate};
 use super::material::{MaterialTable, PairLaw, PairPhysics};
 use super::neighbour::NeighbourList;
@@ -138,7 +138,7 @@ pub(crate) fn wall_pairs(p: &mut Particles, nl: &mut NeighbourList, walls: &[Opt
             let i = nl.wall_particle[k] as usize;
             let ri = p.radius[i];
             let state = &mut nl.wall_hist[k];
-            let Some((c, _)) = sphere_wall(wall, p.position[i], ri) else {
+            let Some((c, _)) = wall_contact(wall, p.position[i], ri) else {
                 if state.touching {
                     tally.friction_dissipation += separate(law.r_k * nl.wall_phys[k].kn, state);
                 }
@@ -182,7 +182,7 @@ pub(crate) fn elastic_energy(p: &Particles, nl: &NeighbourList, walls: &[Option<
         let Some(wall) = wall else { continue };
         for k in nl.wall_start[w] as usize..nl.wall_start[w + 1] as usize {
             let i = nl.wall_particle[k] as usize;
-            if let Some((c, _)) = sphere_wall(wall, p.position[i], p.radius[i]) {
+            if let Some((c, _)) = wall_contact(wall, p.position[i], p.radius[i]) {
                 let kn = nl.wall_phys[k].kn;
                 e += 0.5 * kn * c.overlap * c.overlap;
                 if nl.wall_hist[k].touching {
