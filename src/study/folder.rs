@@ -65,7 +65,7 @@ pub enum PlanOutcome {
 
 /// Writes the results folder for `study` at `dir`, or refuses if `dir` holds a different plan.
 pub fn write_plan(study: &Study, plan: &Plan, dir: &Path) -> anyhow::Result<PlanOutcome> {
-    let model = super::registry::build(&study.model, study.scene.as_deref())?;
+    let model = super::registry::build_study(study)?;
     let scene = match &study.scene {
         Some(p) => Some(fs::read(p).with_context(|| format!("reading the scene {}", p.display()))?),
         None => None,
@@ -126,6 +126,7 @@ pub fn write_plan(study: &Study, plan: &Plan, dir: &Path) -> anyhow::Result<Plan
     fs::create_dir(&tmp)?;
     let result = (|| -> anyhow::Result<()> {
         write_file(&tmp.join(STUDY_FILE), study.source.as_bytes())?;
+        super::registry::freeze(study, &tmp)?;
         if let Some(s) = &scene {
             write_file(&tmp.join(SCENE_FILE), s)?;
         }
@@ -189,7 +190,9 @@ pub fn plan_frame<'a>(
 
 pub fn read_manifest(dir: &Path) -> anyhow::Result<Manifest> {
     let path = dir.join(MANIFEST_FILE);
-    let text = fs::read_to_string(&path).with_context(|| format!("{} is not a results folder", dir.display()))?;
+    let text = fs::read_to_string(&path).map_err(|e| {
+        InputError::new("", format!("{} is not a results folder (no manifest.json: {e}); make one with `uq plan STUDY.toml`", dir.display()))
+    })?;
     serde_json::from_str(&text).with_context(|| format!("reading {}", path.display()))
 }
 
