@@ -1,0 +1,139 @@
+#!/usr/bin/env bash
+# uq against LAMMPS and LIGGGHTS on uq's default repose box, on this machine, in one invocation.
+#
+#   scripts/compare-peers.sh [--quick] [--rounds N] [--seed S] [--out DIR]
+#
+# 1. Installs LAMMPS and LIGGGHTS from Debian if `lmp` / `liggghts` are missing (timed).
+# 2. Takes uq's initial placement (seed S) and dt from `uq sim`, and the contact constants from
+#    the scene file (scripts/peers/peers.py derives them a second time from DESIGN.md's formulas).
+# 3. Checks the physics first: a head-on collision of two spheres in each peer must give the
+#    requested restitution (force clamped at zero) within uq's own tolerance at t_c/20 (1 %);
+#    uq's figure is `uq verify`'s. Exits 1 if a peer fails.
+# 4. Runs uq, LAMMPS, LIGGGHTS alternately (N rounds): uq until the heap rests (its own rule),
+#    the peers for a fixed time (fill 0.6 s + gate lift 0.5 s + open 1.0 s, issue 7), and prints
+#    particle-steps per CPU second (user + sys of the process: the machine may be shared), the
+#    ratios, the wall time of each whole run and the angle each code measured (the peers' final
+#    state measured by studies/lammps/repose_angle.py, uq's method).
+# --quick: a 100-sphere box and a few thousand steps: checks that everything still runs (CI);
+# its figures mean nothing.
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+PEERS=$ROOT/scripts/peers
+SCENE=$ROOT/studies/scenes/repose-box.toml
+UQ=${UQ:-$ROOT/target/debug/uq}
+quick=0 rounds=1 seed=1 out=""
+while [ $# -gt 0 ]; do
+  case $1 in
+    --quick) quick=1 ;;
+    --rounds) rounds=$2; shift ;;
+    --seed) seed=$2; shift ;;
+    --out) out=$2; shift ;;
+    *) echo "compare-peers.sh: unknown argument $1 (allowed: --quick, --rounds N, --seed S, --out DIR)" >&2; exit 2 ;;
+  esac
+  shift
+done
+[ -x "$UQ" ] || { echo "compare-peers.sh: $UQ not found; run cargo build first (or set UQ=)" >&2; exit 2; }
+out=${out:-$(mktemp -d /tmp/compare-peers.XXXXXX)}
+mkdir -p "$out"
+echo "compare-peers: results in $out"
+
+# ---- 1. the peers ----
+for pair in lammps:lmp liggghts:liggghts; do
+  pkg=${pair%%:*} bin=${pair##*:}
+  if ! command -v "$bin" > /dev/null; then
+    t0=$(date +%s.%N)
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$pkg" > "$out/apt-$pkg.log"
+    echo "installed $pkg in $(echo "$(date +%s.%N) - $t0" | bc) s"
+  fi
+done
+
+# ---- 2. the scene: uq's placement and dt ----
+if [ $quick = 1 ]; then
+  # Overrides in an order the scene's checks accept (rest.hold must fit in each time limit).
+  sets=(--set particles.count=100 --set fill.top=0.08 --set rest.check_interval=0.002 --set rest.hold=0.01 --set fill.time_limit=0.05 --set discharge.time_limit=0.02)
+  t_fill=0.01 t_lift=0.005 t_open=0.005
+else
+  sets=()
+  t_fill=0.6 t_lift=0.5 t_open=1.0
+fi
+"$UQ" sim "$SCENE" --seed "$seed" --json "${sets[@]}" --set rest.check_interval=0.001 --set rest.hold=0.001 --set fill.time_limit=0.002 \
+  --vtk "$out/placement" --vtk-every 1000 > "$out/placement.json"
+dt=$(python3 -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['dt_s']))" "$out/placement.json")
+rho=$(python3 -c "import sys,tomllib; print(tomllib.load(open(sys.argv[1],'rb'))['particles']['density'])" "$SCENE")
+read -r -a vars <<< "$(python3 "$PEERS/peers.py" vars "$SCENE" "$dt")"
+echo "dt = $dt s (uq's t_c/n_c)"
+
+# ---- 3. the physics check: binary-collision restitution ----
+e_req=$(python3 -c "import sys,tomllib; print(tomllib.load(open(sys.argv[1],'rb'))['pp']['restitution'])" "$SCENE")
+e_uq=$("$UQ" verify --only collision --json | python3 -c "
+import json,sys
+print(next(r['measured'] for r in json.load(sys.stdin) if r['name'].startswith('restitution sphere-sphere e=0.809 dt=t_c/20')))")
+printf '%-9s restitution %.6f (requested %s; worst of 8 onset phases, uq verify)\n' uq "$e_uq" "$e_req"
+read -r -a cvars <<< "$(python3 "$PEERS/peers.py" collision "$SCENE" "$dt") -var V 0.25"
+fail=0
+for peer in lammps:lmp liggghts:liggghts; do
+  name=${peer%%:*} bin=${peer##*:}
+  (cd "$out" && "$bin" -in "$PEERS/collision-$name.in" "${cvars[@]}" -log "collision-$name.log" > "collision-$name.out" 2>&1)
+  e=$(sed -n 's/^restitution = //p' "$out/collision-$name.out")
+  ok=$(python3 -c "print('pass' if abs($e - $e_req) <= 0.01 * $e_req else 'FAIL')")
+  printf '%-9s restitution %.6f (requested %s, tolerance 1 %%) %s\n' "$name" "$e" "$e_req" "$ok"
+  [ "$ok" = pass ] || fail=1
+done
+[ $fail = 0 ] || { echo "compare-peers: a peer does not reproduce the restitution; no comparison" >&2; exit 1; }
+
+# ---- 4. the runs, alternately ----
+floor_end=$(python3 -c "import sys,tomllib; b=tomllib.load(open(sys.argv[1],'rb'))['box']; print(b['length']+(b['lip_thickness'] if b['lip_height']>0 else 0))" "$SCENE")
+results=$out/runs.tsv
+: > "$results"
+timed() { /usr/bin/time -f "%U %S %e" -o "$1" "${@:2}"; }
+for round in $(seq 1 "$rounds"); do
+  d=$out/round$round/uq; mkdir -p "$d"
+  timed "$d/time" "$UQ" sim "$SCENE" --seed "$seed" --json "${sets[@]}" > "$d/result.json"
+  python3 - "$d" uq "$results" <<'PY'
+import json, sys
+d, code, res = sys.argv[1:]
+u, s, e = map(float, open(f"{d}/time").read().split()[-3:])
+r = json.load(open(f"{d}/result.json"))
+open(res, "a").write(f"{code}\t{r['particle_steps']:.0f}\t{u + s:.3f}\t{e:.3f}\t{r['angle_deg']}\t{r['status']} after {r['sim_time_s']:.3f} s\n")
+PY
+  for peer in lammps:lmp liggghts:liggghts; do
+    name=${peer%%:*} bin=${peer##*:}
+    d=$out/round$round/$name; mkdir -p "$d"
+    types=1; [ "$name" = liggghts ] && types=2
+    python3 "$PEERS/peers.py" placement "$out"/placement/particles_00000.vtp "$d/placement.data" "$rho" $types
+    python3 "$PEERS/peers.py" meshes "$SCENE" "$d"
+    (cd "$d" && timed time "$bin" -in "$PEERS/repose-$name.in" "${vars[@]}" -var T_FILL $t_fill -var T_LIFT $t_lift -var T_OPEN $t_open -log log > out.txt 2>&1)
+    printf 'status = ok\nfloor_end = %s\n' "$floor_end" > "$d/status.txt"
+    python3 "$ROOT/studies/lammps/repose_angle.py" "$d/final.dump" "$d/status.txt" "$d/angle.json"
+    python3 - "$d" "$name" "$results" "$PEERS" <<'PY'
+import json, subprocess, sys
+d, code, res, peers = sys.argv[1:]
+u, s, e = map(float, open(f"{d}/time").read().split()[-3:])
+steps = subprocess.run([sys.executable, f"{peers}/peers.py", "loop", f"{d}/log"], capture_output=True, text=True, check=True).stdout.split()[0]
+a = json.load(open(f"{d}/angle.json"))
+open(res, "a").write(f"{code}\t{steps}\t{u + s:.3f}\t{e:.3f}\t{a['angle_deg']}\tfixed time\n")
+PY
+  done
+done
+
+python3 - "$results" <<'PY'
+import sys
+rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])]
+rate = {}
+for code, steps, cpu, wall, angle, note in rows:
+    rate.setdefault(code, []).append(float(steps) / float(cpu))
+print(f"\n{'code':9} {'particle-steps':>15} {'CPU s':>9} {'wall s':>9} {'M p-steps/CPU s':>16} {'angle deg':>10}  run")
+for code, steps, cpu, wall, angle, note in rows:
+    a = f"{float(angle):.2f}" if angle not in ("None", "null") else "-"
+    print(f"{code:9} {float(steps):15.4g} {float(cpu):9.2f} {float(wall):9.2f} {float(steps) / float(cpu) / 1e6:16.2f} {a:>10}  {note}")
+mean = {k: sum(v) / len(v) for k, v in rate.items()}
+for peer in ("lammps", "liggghts"):
+    if peer in mean:
+        print(f"uq / {peer}: {mean['uq'] / mean[peer]:.2f}x particle-steps per CPU second")
+cpu = {}
+for code, steps, c, wall, angle, note in rows:
+    cpu.setdefault(code, []).append(float(c))
+for peer in ("lammps", "liggghts"):
+    if peer in cpu:
+        print(f"time to the answer, {peer} fixed-time run / uq whole run: {sum(cpu[peer]) / sum(cpu['uq']):.2f}x (CPU s)")
+PY
