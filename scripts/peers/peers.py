@@ -7,7 +7,7 @@
                                       LAMMPS/LIGGGHTS data file (atom_style sphere / granular)
   peers.py meshes SCENE.toml DIR      the walls as ASCII STL files for LIGGGHTS (floor, back,
                                       front, rear, gate: rectangles as uq's; lip: a closed box)
-  peers.py loop LOG                   "particle_steps loop_seconds" from a LAMMPS-style log
+  peers.py loop LOG                   "particle_steps loop_seconds" from a LAMMPS-style log (thermo: step time atoms)
 
 The contact constants are derived here a second time, independently of uq's code, from the
 formulas of DESIGN.md section 1: K_n = pi rbar^2 E / L, K_t = r_K K_n, the damping ratio from the
@@ -121,10 +121,12 @@ def meshes(path, folder):
 
 
 def loop(log):
-    steps = secs = 0.0
-    for m in re.finditer(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", open(log).read()):
-        secs += float(m.group(1))
-        steps += float(m.group(2)) * float(m.group(3))
+    """Particle-steps from the thermo lines (`step time atoms`, every 10 000 steps: the atom count
+    falls as particles leave), by the trapezoid rule; seconds from the `Loop time` lines."""
+    text = open(log).read()
+    secs = sum(float(m.group(1)) for m in re.finditer(r"Loop time of ([0-9.eE+-]+) on", text))
+    points = sorted({int(m.group(1)): int(m.group(2)) for m in re.finditer(r"(?m)^\s*(\d+)\s+[0-9.eE+-]+\s+(\d+)\s*$", text)}.items())
+    steps = sum((s1 - s0) * 0.5 * (a0 + a1) for (s0, a0), (s1, a1) in zip(points, points[1:]))
     print(f"{steps:.0f} {secs:.6g}")
 
 
