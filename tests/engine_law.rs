@@ -70,7 +70,7 @@ fn a_new_contact_starts_with_zero_spring_and_an_onset_impulse() {
     assert!(st.touching && !st.sliding);
     // Dashpot force 10 N: the step credits it for half a step, the bodies touched for 0.3 of it,
     // so the correction takes back (0.5 - 0.3) dt 10 N of push: 2e-6 N s along n.
-    assert!((out.onset_impulse.z - (-(0.3 - 0.5) * DT * 10.0) * -1.0).abs() < 1e-15, "{:?}", out.onset_impulse);
+    assert!((out.onset_impulse.z - N.z * (-(0.3 - 0.5) * DT * 10.0)).abs() < 1e-15, "{:?}", out.onset_impulse);
     // Already touching: no onset impulse.
     let out = evaluate(N, 1.3e-6, N * 1.0, 1.0, DT, &C, &mut st);
     assert_eq!(out.onset_impulse, Vec3::ZERO);

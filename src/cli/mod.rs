@@ -45,6 +45,14 @@ pub enum Command {
 
 /// Runs the command. Input errors ([`crate::error::InputError`]) exit with 2, other errors with 1.
 pub fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so `uq bench | head` would panic on the closed pipe; a Unix tool ends
+    // quietly there. Safe to restore: results are written to a temporary file and renamed, so a
+    // run killed mid-write leaves its last complete file (and a claim that goes stale).
+    #[cfg(unix)]
+    // SAFETY: called before any thread exists; SIG_DFL is a valid disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Verify(a) => verify::run(a),
