@@ -9,6 +9,7 @@
 //! Data flows one way: study file -> plan -> runs -> summaries.
 
 pub mod cli;
+pub mod cpu_time;
 pub mod dem;
 pub mod error;
 pub mod model;

@@ -64,6 +64,12 @@ fn plan_and_run_record_the_parsed_outputs() {
         assert_eq!(y2[i].to_bits(), (2.0 * yi).to_bits());
         assert_eq!(w[i].to_bits(), (x1[i] - x2[i]).to_bits());
     }
+    // The row's CPU time is the simulator's: the worker thread only polls it (well under a
+    // millisecond), while a Python start-up alone takes more than 5 ms of CPU. It cannot exceed
+    // the run's wall time (one single-threaded process at a time).
+    for (c, t) in f64s(&df, "cpu_s").into_iter().zip(f64s(&df, "wall_s")) {
+        assert!(c > 0.005 && c <= t, "cpu_s {c} s, wall_s {t} s");
+    }
     // Successful runs leave no folders behind.
     let left = std::fs::read_dir(results.join("command-runs")).map(|d| d.count()).unwrap_or(0);
     assert_eq!(left, 0);

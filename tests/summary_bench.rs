@@ -37,14 +37,14 @@ fn summarize_1e5_rows_with_sobol_bootstrap() {
     write(&dir, study, &names, &["y"], &rows, 4096, &(0..rows.len()).collect::<Vec<_>>());
 
     let opts = uq::summary::Options::default();
-    let cpu0 = thread_cpu_s();
+    let cpu = uq::cpu_time::Meter::start();
     let t = Instant::now();
     let (results, s) = uq::summary::summarize(&dir, &opts).unwrap();
     let estimate = t.elapsed().as_secs_f64();
     let t = Instant::now();
     uq::summary::output::write(&dir, &results, &s).unwrap();
     let write = t.elapsed().as_secs_f64();
-    let cpu = thread_cpu_s() - cpu0;
+    let cpu = cpu.elapsed_s();
     println!(
         "rows {} (N = {n}, d = 4): read + estimate {estimate:.2} s, figures + report + tables {write:.2} s, total {:.2} s wall, {cpu:.2} s CPU of this thread; S1 = {:?}",
         rows.len(),
@@ -52,13 +52,4 @@ fn summarize_1e5_rows_with_sobol_bootstrap() {
         s.sobol.iter().map(|r| (r.s1.value * 1e3).round() / 1e3).collect::<Vec<_>>()
     );
     assert_eq!(s.selection.n_used, rows.len());
-}
-
-/// CPU time of the calling thread (Linux `schedstat`, ns on the CPU): on a loaded machine it
-/// says what the work costs where wall time says how long it waited.
-fn thread_cpu_s() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse::<f64>().ok()))
-        .map_or(f64::NAN, |ns| ns * 1e-9)
 }

@@ -245,14 +245,13 @@ fn bench_per_level_analysis() {
         let r = uq::summary::read::Results::read(&results).unwrap();
         let sel = uq::summary::selection::Selection::of(&r);
         let options = uq::summary::Options::default();
-        let cpu = || std::fs::read_to_string("/proc/thread-self/schedstat").ok().and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok()).map_or(f64::NAN, |ns| ns * 1e-9);
-        let (t0, c0) = (std::time::Instant::now(), cpu());
+        let (t0, cpu) = (std::time::Instant::now(), uq::cpu_time::Meter::start());
         let lv = uq::summary::levels::analyse(&r, &sel, None, &options, 7, &mut Vec::new()).unwrap().unwrap();
         println!(
             "{levels} levels x {replicates} runs = {} runs: per-level analysis {:.3} s wall, {:.3} s CPU (recommended {:?})",
             levels * replicates as usize,
             t0.elapsed().as_secs_f64(),
-            cpu() - c0,
+            cpu.elapsed_s(),
             lv.convergence.as_ref().and_then(|c| c.recommended).map(|l| lv.label(l))
         );
     }

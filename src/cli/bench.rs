@@ -80,13 +80,6 @@ fn peak_memory() -> Option<u64> {
     Some(kb * 1024)
 }
 
-/// CPU time of this thread [s] (Linux `/proc/thread-self/schedstat`, nanoseconds on the CPU).
-fn thread_cpu_s() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = s.split_whitespace().next()?.parse().ok()?;
-    Some(ns as f64 * 1e-9)
-}
-
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(scene) = &args.stable_dt {
         return stable_dt(&args, scene);
@@ -106,7 +99,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let mut rows = Vec::new();
     for spec in specs {
-        let report: BenchReport = run_bench(spec, &thread_cpu_s).map_err(|e| anyhow::anyhow!("benchmark pile of {}: {e}", spec.particles))?;
+        let report: BenchReport = run_bench(spec, &crate::cpu_time::thread_s).map_err(|e| anyhow::anyhow!("benchmark pile of {}: {e}", spec.particles))?;
         let peak = peak_memory();
         if !args.json {
             println!(

@@ -554,7 +554,7 @@ impl CommandModel {
         let mut next_disk_check = Instant::now();
         let mut pause = Duration::from_millis(2);
         loop {
-            match child.try_wait() {
+            match crate::cpu_time::try_wait(&mut child) {
                 Ok(Some(status)) => return Ok(Ended::Exited(status)),
                 Ok(None) => {}
                 Err(e) => {
@@ -1031,7 +1031,7 @@ fn kill(child: &mut Child) {
         libc::kill(-(child.id() as i32), libc::SIGKILL);
     }
     let _ = child.kill();
-    let _ = child.wait();
+    let _ = crate::cpu_time::wait(child);
 }
 
 fn signal_of(s: &ExitStatus) -> Option<i32> {

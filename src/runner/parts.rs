@@ -17,6 +17,8 @@ pub struct Finished {
     pub run: PlannedRun,
     pub output: RunOutput,
     pub wall_s: f64,
+    /// CPU time of the run: the worker thread's and its model's child processes' ([`crate::cpu_time`]).
+    pub cpu_s: f64,
     pub attempt: u64,
     /// When it started (a buffer is flushed once its oldest run started `batch_age` ago).
     pub started: std::time::Instant,
@@ -38,6 +40,7 @@ pub fn write_part(
         Column::new("status".into(), strs(&|f| f.output.status.as_str())),
         Column::new("message".into(), strs(&|f| f.output.message.as_str())),
         Column::new("wall_s".into(), rows.iter().map(|f| f.wall_s).collect::<Vec<f64>>()),
+        Column::new("cpu_s".into(), rows.iter().map(|f| f.cpu_s).collect::<Vec<f64>>()),
         Column::new("worker".into(), vec![worker; rows.len()]),
         Column::new("code_version".into(), vec![crate::CODE_VERSION; rows.len()]),
         Column::new("attempt".into(), rows.iter().map(|f| f.attempt).collect::<Vec<u64>>()),

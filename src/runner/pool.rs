@@ -263,6 +263,7 @@ impl<'a> Pool<'a> {
         let attempt = self.index.lock().unwrap().latest.get(&run.run_id).map_or(1, |r| r.attempt + 1);
         self.running.fetch_add(1, Ordering::Relaxed);
         let start = Instant::now();
+        let cpu = crate::cpu_time::Meter::start();
         let ctx = RunContext {
             deadline: self.opts.run_timeout.map(|t| start + t),
             cancel: self.cancel,
@@ -277,6 +278,8 @@ impl<'a> Pool<'a> {
                 .unwrap_or_else(|| "unknown panic".into());
             RunOutput { status: Status::Failed, message: format!("the model panicked: {why}"), outputs: vec![] }
         });
+        // CPU first: its interval then lies inside the wall one, so cpu_s <= wall_s for one thread.
+        let cpu_s = cpu.elapsed_s();
         let wall = start.elapsed();
         self.running.fetch_sub(1, Ordering::Relaxed);
         if self.cancel.load(Ordering::Relaxed) && output.status == Status::Timeout {
@@ -292,7 +295,7 @@ impl<'a> Pool<'a> {
                 );
             }
         }
-        Some(Finished { run: run.clone(), output, wall_s: wall.as_secs_f64(), attempt, started: start })
+        Some(Finished { run: run.clone(), output, wall_s: wall.as_secs_f64(), cpu_s, attempt, started: start })
     }
 
     fn push(&self, finished: Finished) {

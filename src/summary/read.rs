@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 pub use crate::study::folder::PLAN_COLUMNS;
 /// The columns a run adds besides its outputs.
-pub const RUN_COLUMNS: [&str; 6] = ["status", "message", "wall_s", "worker", "code_version", "attempt"];
+pub const RUN_COLUMNS: [&str; 7] = ["status", "message", "wall_s", "cpu_s", "worker", "code_version", "attempt"];
 
 /// One planned run, as a summary sees it (read by [`crate::study::folder::planned_runs`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -31,6 +31,8 @@ pub struct FinishedRun {
     pub status: String,
     pub message: String,
     pub wall_s: f64,
+    /// CPU seconds of the run (NaN in rows written before uq recorded it).
+    pub cpu_s: f64,
     pub attempt: u64,
     /// In the order of [`Results::outputs`]; NaN where the run has no value.
     pub outputs: Vec<f64>,
@@ -182,6 +184,7 @@ fn finished_runs(df: &DataFrame, outputs: &[String]) -> Result<Vec<FinishedRun>>
     let wall_s = f64_column(df, "wall_s")?;
     let attempt = u64_column(df, "attempt")?;
     let names: Vec<String> = df.get_column_names().into_iter().map(|n| n.to_string()).collect();
+    let cpu_s = if names.iter().any(|n| n == "cpu_s") { f64_column(df, "cpu_s")? } else { vec![f64::NAN; df.height()] };
     // A part file written before an output existed lacks its column: NaN, as for a failed run.
     let values: Vec<Vec<f64>> = outputs
         .iter()
@@ -193,6 +196,7 @@ fn finished_runs(df: &DataFrame, outputs: &[String]) -> Result<Vec<FinishedRun>>
             status: status[i].clone(),
             message: message[i].clone(),
             wall_s: wall_s[i],
+            cpu_s: cpu_s[i],
             attempt: attempt[i],
             outputs: values.iter().map(|v| v[i]).collect(),
         })

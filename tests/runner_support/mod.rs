@@ -67,7 +67,7 @@ pub fn wait_for_rows(results: &Path, n: usize, limit: Duration) {
     }
 }
 
-/// Every recorded row, as (run_id, attempt, the row's values without `wall_s` and `worker`),
+/// Every recorded row, as (run_id, attempt, the row's values without `wall_s`, `cpu_s` and `worker`),
 /// in file order: a run recorded twice appears twice.
 pub fn all_rows(results: &Path) -> Vec<(u64, u64, String)> {
     let mut out = Vec::new();
@@ -79,7 +79,7 @@ pub fn all_rows(results: &Path) -> Vec<(u64, u64, String)> {
             let row: Vec<String> = df
                 .columns()
                 .iter()
-                .filter(|c| !matches!(c.name().as_str(), "wall_s" | "worker"))
+                .filter(|c| !matches!(c.name().as_str(), "wall_s" | "cpu_s" | "worker"))
                 .map(|c| format!("{}={}", c.name(), canonical(c.get(i).unwrap())))
                 .collect();
             out.push((ids[i], attempts[i], row.join(" ")));
@@ -99,7 +99,7 @@ fn canonical(v: AnyValue) -> String {
     }
 }
 
-/// Asserts two results folders hold the same runs with the same values (wall time and worker
+/// Asserts two results folders hold the same runs with the same values (wall and CPU time and worker
 /// aside), naming the first run that differs.
 pub fn assert_same_results(a: &Path, b: &Path) {
     let (ra, rb) = (latest_rows(a), latest_rows(b));
