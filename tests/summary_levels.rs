@@ -256,3 +256,24 @@ fn bench_per_level_analysis() {
         );
     }
 }
+
+#[test]
+fn cpu_time_is_reported_per_level_and_can_be_the_cost() {
+    // The rows' cpu_s (a run column, not an output) as the cost: each level's figure is the mean
+    // of its ok rows' cpu_s, as read back from the part files by a second path.
+    let s = grid("cpu", "[1.0, 0.5]", 3, "nested", "y0 = 10.0\nc = 2.0\np = 2.0", "[levels]\ncost = \"cpu_s\"\n");
+    let (results, v) = study("cpu", &s);
+    assert_eq!(v["levels"]["cost"].as_str(), Some("cpu_s"));
+    let r = uq::summary::read::Results::read(&results).unwrap();
+    let k = r.inputs.iter().position(|n| n == "h").unwrap();
+    for l in v["levels"]["levels"].as_array().unwrap() {
+        let h = f(&l["values"]["h"]);
+        let rows: Vec<f64> = r.plan.iter().filter(|p| p.inputs[k] == h).map(|p| r.finished[&p.run_id].cpu_s).collect();
+        assert_eq!(rows.len(), 3);
+        let mean = rows.iter().sum::<f64>() / 3.0;
+        assert!(mean.is_finite() && mean >= 0.0, "{rows:?}");
+        assert!((f(&l["cpu_s"]) - mean).abs() <= 1e-12 * mean.max(1e-9) && f(&l["cost"]) == f(&l["cpu_s"]), "{l}");
+    }
+    let report = std::fs::read_to_string(results.join("summary/report.md")).unwrap();
+    assert!(report.contains("CPU s/run"), "{report}");
+}

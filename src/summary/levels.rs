@@ -28,6 +28,9 @@ use crate::stats::convergence::{Behaviour, Gci, constant_ratio, gci, gci_series}
 use crate::stats::level_means::{LevelSamples, bootstrap_level_means};
 use std::path::Path;
 
+/// The run column of CPU seconds ([`crate::cpu_time`]), usable as `levels.cost`.
+pub const CPU_S: &str = "cpu_s";
+
 /// One level of the sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Level {
@@ -40,6 +43,8 @@ pub struct Level {
     pub sd: f64,
     /// Mean per ok run of the model's `wall_s`, `particle_steps` and cost outputs (NaN when absent).
     pub wall_s: f64,
+    /// Mean per ok run of the rows' CPU time (`cpu_s`, a run column; NaN in rows without it).
+    pub cpu_s: f64,
     pub particle_steps: f64,
     pub cost: f64,
     /// The difference of means against the reference level (NaN without a convergence analysis).
@@ -103,6 +108,8 @@ pub struct Levels {
     /// The output measuring cost, when there is one.
     pub cost: Option<String>,
     pub has_wall_s: bool,
+    /// Every ok run has a `cpu_s` (rows written before uq recorded it have none).
+    pub has_cpu_s: bool,
     pub has_particle_steps: bool,
     pub levels: Vec<Level>,
     pub convergence: Option<Convergence>,
@@ -194,10 +201,14 @@ pub fn analyse(
 
     let has = |name: &str| column(name).is_some() && name != output;
     let cost = spec.cost.clone().or_else(|| has("wall_s").then(|| "wall_s".to_string()));
-    let mean_output = |rows: &[usize], name: Option<&str>| match name.and_then(column) {
-        Some(c) => rows.iter().map(|&i| value_of(i, c)).sum::<f64>() / rows.len() as f64,
-        None => f64::NAN,
+    // `cpu_s` is the runner's column, not an output: the cost named so unless the model has its own.
+    let cpu_of = |i: usize| results.finished.get(&results.plan[i].run_id).map_or(f64::NAN, |r| r.cpu_s);
+    let mean_output = |rows: &[usize], name: Option<&str>| match (name, name.and_then(column)) {
+        (_, Some(c)) => rows.iter().map(|&i| value_of(i, c)).sum::<f64>() / rows.len() as f64,
+        (Some(CPU_S), None) => rows.iter().map(|&i| cpu_of(i)).sum::<f64>() / rows.len() as f64,
+        _ => f64::NAN,
     };
+    let has_cpu_s = ok_rows.iter().flatten().next().is_some() && ok_rows.iter().flatten().all(|&i| cpu_of(i).is_finite());
     let means = samples.means();
     let mut levels: Vec<Level> = groups
         .iter()
@@ -213,6 +224,7 @@ pub fn analyse(
                 mean: Estimate { value: means[l], lo: ci.lo, hi: ci.hi },
                 sd: crate::stats::describe::mean_sd(x).1,
                 wall_s: mean_output(&ok_rows[l], Some("wall_s")),
+                cpu_s: mean_output(&ok_rows[l], Some(CPU_S)),
                 particle_steps: mean_output(&ok_rows[l], Some("particle_steps")),
                 cost: mean_output(&ok_rows[l], cost.as_deref()),
                 bias: Estimate { value: f64::NAN, lo: f64::NAN, hi: f64::NAN },
@@ -227,6 +239,7 @@ pub fn analyse(
         paired,
         cost,
         has_wall_s: has("wall_s"),
+        has_cpu_s,
         has_particle_steps: has("particle_steps"),
         levels: Vec::new(),
         convergence: None,

@@ -41,10 +41,13 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
     if lv.has_wall_s {
         header.push("wall s/run".into());
     }
+    if lv.has_cpu_s {
+        header.push("CPU s/run".into());
+    }
     if lv.has_particle_steps {
         header.push("particle-steps/run".into());
     }
-    let other_cost = lv.cost.as_ref().filter(|c| *c != "wall_s");
+    let other_cost = lv.cost.as_ref().filter(|c| !matches!(c.as_str(), "wall_s" | super::levels::CPU_S));
     if let Some(c) = other_cost {
         header.push(format!("`{c}`/run"));
     }
@@ -60,6 +63,9 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
             r.extend([x.n_runs.to_string(), x.n_ok.to_string(), interval(&x.mean), num(x.sd)]);
             if lv.has_wall_s {
                 r.push(num(x.wall_s));
+            }
+            if lv.has_cpu_s {
+                r.push(num(x.cpu_s));
             }
             if lv.has_particle_steps {
                 r.push(num(x.particle_steps));
@@ -262,6 +268,9 @@ pub fn tables(s: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
     if lv.has_wall_s {
         t = t.f64("wall_s", levels.iter().map(|l| l.wall_s));
     }
+    if lv.has_cpu_s {
+        t = t.f64("cpu_s", levels.iter().map(|l| l.cpu_s));
+    }
     if lv.has_particle_steps {
         t = t.f64("particle_steps", levels.iter().map(|l| l.particle_steps));
     }
@@ -329,7 +338,7 @@ pub fn headline(s: &Summary) -> Value {
             let values: Map<String, Value> = lv.inputs.iter().zip(&x.values).map(|(n, v)| (n.clone(), json!(v))).collect();
             json!({
                 "level": lv.label(l), "values": values, "n_runs": x.n_runs, "n_ok": x.n_ok, "mean": est(&x.mean), "sd": x.sd,
-                "wall_s": x.wall_s, "particle_steps": x.particle_steps, "cost": x.cost, "bias": est(&x.bias), "bias_bound": x.bias_bound,
+                "wall_s": x.wall_s, "cpu_s": x.cpu_s, "particle_steps": x.particle_steps, "cost": x.cost, "bias": est(&x.bias), "bias_bound": x.bias_bound,
             })
         })
         .collect();

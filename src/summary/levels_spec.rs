@@ -5,7 +5,8 @@
 //! [levels]
 //! output = "angle_deg"       # the output analysed (default: [validation] output, else the first primary output)
 //! inputs = ["time.steps_per_collision"]   # the swept inputs that make a level (default: every input the grid varies)
-//! cost = "wall_s"            # the output that measures a run's cost (default: wall_s when the model reports it)
+//! cost = "wall_s"            # the output that measures a run's cost (default: wall_s when the model reports it;
+//!                             # "cpu_s", the runner's CPU time of each run, is always allowed)
 //!
 //! [levels.convergence]       # bias against a reference level, GCI, recommended setting
 //! reference = 80             # the reference level: a value of the swept input, or { input = value, ... }
@@ -210,7 +211,7 @@ pub fn check(value: &toml::Value, grid: bool, varied: &[String], outputs: &[Stri
     if let Some(o) = &spec.output {
         is_output("levels.output", o)?;
     }
-    if let Some(o) = &spec.cost {
+    if let Some(o) = spec.cost.as_deref().filter(|&o| o != super::levels::CPU_S) {
         is_output("levels.cost", o)?;
     }
     if let Some(c) = &spec.convergence {
