@@ -105,4 +105,13 @@ fn a_live_claim_on_another_host_is_respected_and_a_silent_one_taken_over() {
     uq_ok(&root, &["run", "results/hosts"]);
     assert_eq!(latest_rows(&results).len(), 6);
     assert_each_run_once(&results);
+
+    // The cost `uq status` states is the rows' own: their cpu_s summed, read a second way.
+    let r = uq::summary::read::Results::read(&results).unwrap();
+    let cpu: f64 = r.finished.values().map(|f| f.cpu_s).sum();
+    let status = uq_ok(&root, &["status", "results/hosts", "--json"]);
+    let status: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
+    assert_eq!((status["rows_without_cpu_s"].as_u64(), status["cpu_s_to_go"].as_f64()), (Some(0), Some(0.0)));
+    assert!(cpu.is_finite() && (status["cpu_s"].as_f64().unwrap() - cpu).abs() <= 1e-12 * cpu.max(1e-9), "{status}");
+    assert!((status["cpu_s_per_ok_run"].as_f64().unwrap() - cpu / 6.0).abs() <= 1e-12 * cpu.max(1e-9), "{status}");
 }

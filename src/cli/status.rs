@@ -48,6 +48,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let stale: u64 = running.iter().filter(|(stale, _, _)| *stale).map(|(_, open, _)| open).sum();
     let pending = total.saturating_sub(ok + failed + claimed);
     let m = &results.manifest;
+    let cost = Cost::of(&args.dir, total.saturating_sub(ok + failed))?;
     // One line per worker: a fast model's worker holds many chunks, a cluster has many workers.
     let mut workers: BTreeMap<(String, u32), WorkerLine> = BTreeMap::new();
     for (stale, open, c) in &running {
@@ -82,6 +83,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .collect();
         let out = json!({"study": m.study, "model": m.model, "n_runs": total, "ok": ok, "failed": failed,
                          "failed_by_status": by_status, "claimed": claimed, "stale": stale, "pending": pending,
+                         "cpu_s": cost.cpu_s, "rows_without_cpu_s": cost.rows_without_cpu_s, "wall_s": cost.wall_s,
+                         "cpu_s_per_ok_run": cost.per_ok_run, "cpu_s_to_go": cost.to_go,
                          "workers": workers, "claims": claims});
         println!("{out}");
         return Ok(ExitCode::SUCCESS);
@@ -92,6 +95,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     println!("  failed   {failed:>8}{}", if detail.is_empty() { String::new() } else { format!("  ({})", detail.join(", ")) });
     println!("  claimed  {claimed:>8}{}", if stale > 0 { format!("  (+ {stale} stale, to be taken over)") } else { String::new() });
     println!("  pending  {pending:>8}  (stale claims count as pending)");
+    if let Some(line) = cost.line() {
+        println!("  {line}");
+    }
     if !workers.is_empty() {
         println!("  workers holding claims:");
     }
@@ -143,6 +149,74 @@ fn ago(s: f64) -> String {
         format!("{s:.0} s")
     } else if s < 7200.0 {
         format!("{:.0} min", s / 60.0)
+    } else {
+        format!("{:.1} h", s / 3600.0)
+    }
+}
+
+/// What the recorded runs cost, and an estimate of what the rest will.
+struct Cost {
+    /// CPU seconds of the recorded rows that have `cpu_s` (rows before uq recorded it have not).
+    cpu_s: f64,
+    rows: u64,
+    rows_without_cpu_s: u64,
+    /// Wall seconds of every recorded row.
+    wall_s: f64,
+    /// Mean CPU seconds per ok run (NaN without one that has `cpu_s`), and that times the runs
+    /// not done: a planning figure, not a promise (a study's runs need not cost the same).
+    per_ok_run: f64,
+    to_go: f64,
+    /// The same from wall time, for folders whose rows predate `cpu_s`.
+    wall_per_ok_run: f64,
+    not_done: u64,
+}
+
+impl Cost {
+    fn of(dir: &std::path::Path, not_done: u64) -> anyhow::Result<Cost> {
+        let rows = crate::summary::read::Results::read(dir)?.finished;
+        let mean = |v: Vec<f64>| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
+        let finite = |f: fn(&crate::summary::read::FinishedRun) -> f64, ok_only: bool| -> Vec<f64> {
+            rows.values().filter(|r| !ok_only || r.ok()).map(f).filter(|x| x.is_finite()).collect()
+        };
+        let with = finite(|r| r.cpu_s, false);
+        let per_ok_run = mean(finite(|r| r.cpu_s, true));
+        Ok(Cost {
+            cpu_s: if with.is_empty() { f64::NAN } else { with.iter().sum() },
+            rows: rows.len() as u64,
+            rows_without_cpu_s: (rows.len() - with.len()) as u64,
+            wall_s: finite(|r| r.wall_s, false).iter().fold(0.0, |a, b| a + b),
+            per_ok_run,
+            to_go: per_ok_run * not_done as f64,
+            wall_per_ok_run: mean(finite(|r| r.wall_s, true)),
+            not_done,
+        })
+    }
+
+    fn line(&self) -> Option<String> {
+        if self.rows == 0 {
+            return None;
+        }
+        let (what, per) = if self.per_ok_run.is_finite() { ("CPU", self.per_ok_run) } else { ("wall", self.wall_per_ok_run) };
+        let rest = match (per.is_finite(), self.not_done) {
+            (false, _) => String::new(),
+            (true, 0) => format!("; {} {what} per ok run", duration(per)),
+            (true, n) => format!("; {} {what} per ok run, so about {} {what} for the {n} runs not done", duration(per), duration(per * n as f64)),
+        };
+        let cpu = match self.rows_without_cpu_s {
+            0 => format!("{} CPU, ", duration(self.cpu_s)),
+            n if n == self.rows => format!("CPU time not recorded (all {n} rows predate it), "),
+            n => format!("{} CPU (+ {n} rows that predate it), ", duration(self.cpu_s)),
+        };
+        Some(format!("cost     {cpu}{} wall{rest}", duration(self.wall_s)))
+    }
+}
+
+/// `42 s`, `12.0 min`, `3.5 h`.
+fn duration(s: f64) -> String {
+    if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
     } else {
         format!("{:.1} h", s / 3600.0)
     }
