@@ -143,16 +143,6 @@ struct WorkerLine {
     stale: bool,
 }
 
-/// `42 s`, `12 min`, `3.5 h` ago.
-fn ago(s: f64) -> String {
-    if s < 120.0 {
-        format!("{s:.0} s")
-    } else if s < 7200.0 {
-        format!("{:.0} min", s / 60.0)
-    } else {
-        format!("{:.1} h", s / 3600.0)
-    }
-}
 
 /// What the recorded runs cost, and an estimate of what the rest will.
 struct Cost {
@@ -199,25 +189,30 @@ impl Cost {
         let (what, per) = if self.per_ok_run.is_finite() { ("CPU", self.per_ok_run) } else { ("wall", self.wall_per_ok_run) };
         let rest = match (per.is_finite(), self.not_done) {
             (false, _) => String::new(),
-            (true, 0) => format!("; {} {what} per ok run", duration(per)),
-            (true, n) => format!("; {} {what} per ok run, so about {} {what} for the {n} runs not done", duration(per), duration(per * n as f64)),
+            (true, 0) => format!("; {} {what} per ok run", duration(per, 1)),
+            (true, n) => format!("; {} {what} per ok run, so about {} {what} for the {n} runs not done", duration(per, 1), duration(per * n as f64, 1)),
         };
         let cpu = match self.rows_without_cpu_s {
-            0 => format!("{} CPU, ", duration(self.cpu_s)),
+            0 => format!("{} CPU, ", duration(self.cpu_s, 1)),
             n if n == self.rows => format!("CPU time not recorded (all {n} rows predate it), "),
-            n => format!("{} CPU (+ {n} rows that predate it), ", duration(self.cpu_s)),
+            n => format!("{} CPU (+ {n} rows that predate it), ", duration(self.cpu_s, 1)),
         };
-        Some(format!("cost     {cpu}{} wall{rest}", duration(self.wall_s)))
+        Some(format!("cost     {cpu}{} wall{rest}", duration(self.wall_s, 1)))
     }
 }
 
-/// `42 s`, `12.0 min`, `3.5 h`.
-fn duration(s: f64) -> String {
+/// `42 s`, `12 min`, `3.5 h` with `digits` decimals below an hour (one above).
+fn duration(s: f64, digits: usize) -> String {
     if s < 120.0 {
-        format!("{s:.1} s")
+        format!("{s:.digits$} s")
     } else if s < 7200.0 {
-        format!("{:.1} min", s / 60.0)
+        format!("{:.digits$} min", s / 60.0)
     } else {
         format!("{:.1} h", s / 3600.0)
     }
+}
+
+/// How long ago, to the second or minute.
+fn ago(s: f64) -> String {
+    duration(s, 0)
 }
