@@ -2,7 +2,7 @@
 //! workers on other machines are running.
 
 use crate::runner::claims::{read_all, unix_now, ClaimState, Claims, Worker};
-use crate::runner::parts::PartIndex;
+use crate::runner::parts::{PartIndex, Recorded};
 use crate::study::Results;
 use serde_json::json;
 use std::collections::BTreeMap;
@@ -48,7 +48,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let stale: u64 = running.iter().filter(|(stale, _, _)| *stale).map(|(_, open, _)| open).sum();
     let pending = total.saturating_sub(ok + failed + claimed);
     let m = &results.manifest;
-    let cost = Cost::of(&args.dir, total.saturating_sub(ok + failed))?;
+    let cost = Cost::of(&index, total.saturating_sub(ok + failed));
     // One line per worker: a fast model's worker holds many chunks, a cluster has many workers.
     let mut workers: BTreeMap<(String, u32), WorkerLine> = BTreeMap::new();
     for (stale, open, c) in &running {
@@ -143,7 +143,6 @@ struct WorkerLine {
     stale: bool,
 }
 
-
 /// What the recorded runs cost, and an estimate of what the rest will.
 struct Cost {
     /// CPU seconds of the recorded rows that have `cpu_s` (rows before uq recorded it have not).
@@ -162,15 +161,15 @@ struct Cost {
 }
 
 impl Cost {
-    fn of(dir: &std::path::Path, not_done: u64) -> anyhow::Result<Cost> {
-        let rows = crate::summary::read::Results::read(dir)?.finished;
+    fn of(index: &PartIndex, not_done: u64) -> Cost {
+        let rows = &index.latest;
         let mean = |v: Vec<f64>| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
-        let finite = |f: fn(&crate::summary::read::FinishedRun) -> f64, ok_only: bool| -> Vec<f64> {
-            rows.values().filter(|r| !ok_only || r.ok()).map(f).filter(|x| x.is_finite()).collect()
+        let finite = |f: fn(&Recorded) -> f64, ok_only: bool| -> Vec<f64> {
+            rows.values().filter(|r| !ok_only || r.is_ok()).map(f).filter(|x| x.is_finite()).collect()
         };
         let with = finite(|r| r.cpu_s, false);
         let per_ok_run = mean(finite(|r| r.cpu_s, true));
-        Ok(Cost {
+        Cost {
             cpu_s: if with.is_empty() { f64::NAN } else { with.iter().sum() },
             rows: rows.len() as u64,
             rows_without_cpu_s: (rows.len() - with.len()) as u64,
@@ -179,7 +178,7 @@ impl Cost {
             to_go: per_ok_run * not_done as f64,
             wall_per_ok_run: mean(finite(|r| r.wall_s, true)),
             not_done,
-        })
+        }
     }
 
     fn line(&self) -> Option<String> {

@@ -66,6 +66,9 @@ pub fn write_part(
 pub struct Recorded {
     pub attempt: u64,
     pub status: String,
+    /// As the row records them (`cpu_s` NaN in rows written before uq recorded it).
+    pub wall_s: f64,
+    pub cpu_s: f64,
 }
 
 impl Recorded {
@@ -98,19 +101,21 @@ impl PartIndex {
             let ids = df.column("run_id")?.u64()?.clone();
             let attempts = df.column("attempt")?.u64()?.clone();
             let statuses = df.column("status")?.str()?.clone();
-            for ((id, attempt), status) in ids.iter().zip(attempts.iter()).zip(statuses.iter()) {
+            let wall = crate::study::folder::f64_column(&df, "wall_s")?;
+            let cpu = if df.column("cpu_s").is_ok() { crate::study::folder::f64_column(&df, "cpu_s")? } else { vec![f64::NAN; df.height()] };
+            for (i, ((id, attempt), status)) in ids.iter().zip(attempts.iter()).zip(statuses.iter()).enumerate() {
                 let (Some(id), Some(attempt)) = (id, attempt) else { continue };
-                self.record(id, attempt, status.unwrap_or("failed"));
+                self.record(id, attempt, status.unwrap_or("failed"), wall[i], cpu[i]);
             }
             self.seen.insert(name);
         }
         Ok(())
     }
 
-    pub fn record(&mut self, run_id: u64, attempt: u64, status: &str) {
+    pub fn record(&mut self, run_id: u64, attempt: u64, status: &str, wall_s: f64, cpu_s: f64) {
         let newer = self.latest.get(&run_id).is_none_or(|r| attempt >= r.attempt);
         if newer {
-            self.latest.insert(run_id, Recorded { attempt, status: status.to_string() });
+            self.latest.insert(run_id, Recorded { attempt, status: status.to_string(), wall_s, cpu_s });
         }
     }
 

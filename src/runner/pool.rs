@@ -367,7 +367,8 @@ impl<'a> Pool<'a> {
             let mut index = self.index.lock().unwrap();
             let mut held = self.held.lock().unwrap();
             for f in &kept {
-                index.record(f.run.run_id, f.attempt, f.output.status.as_str());
+                // The file's wall_s: a model's own `wall_s` output replaces the runner's (parts.rs).
+                index.record(f.run.run_id, f.attempt, f.output.status.as_str(), f.output.get("wall_s").unwrap_or(f.wall_s), f.cpu_s);
                 let first = self.chunk_of(f.run.run_id);
                 if let Some(c) = held.get_mut(&first) {
                     c.outstanding -= 1;
