@@ -81,3 +81,28 @@ fn max_runs_bounds_one_invocation() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("nowhere is not a results folder"));
 }
+
+/// Runs are taken replicate by replicate, so a study stopped early (here by `--max-runs`) holds
+/// whole replicates: every grid level at its first placements, not the first levels alone.
+#[test]
+fn a_study_stopped_early_holds_whole_replicates() {
+    let root = scratch("retry-balanced");
+    write(
+        &root,
+        "grid.toml",
+        "name = \"grid\"\nmodel = \"noop\"\nseed = 5\n[design]\nkind = \"grid\"\nreplicates = 4\n[inputs]\nx1 = { dist = \"values\", values = [0.0, 0.5, 1.0] }\n",
+    );
+    uq_ok(&root, &["plan", "grid.toml", "--out", "g"]);
+    let g = root.join("g");
+    uq_ok(&root, &["run", "g", "--jobs", "1", "--max-runs", "6"]);
+
+    let plan = uq::study::Results::open(&g).unwrap();
+    let mut held: Vec<(u64, u64)> = latest_rows(&g)
+        .keys()
+        .map(|id| plan.runs.iter().find(|r| r.run_id == *id).map(|r| (r.replicate, r.sample)).unwrap())
+        .collect();
+    held.sort();
+    // The plan numbers the runs level by level; the first six taken are replicates 0 and 1 of
+    // each of the three levels.
+    assert_eq!(held, vec![(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2)]);
+}

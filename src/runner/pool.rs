@@ -147,15 +147,19 @@ impl<'a> Pool<'a> {
         }
     }
 
-    /// The chunks (first run ids) this process still has to see through.
+    /// The chunks (first run ids) this process still has to see through, replicate by
+    /// replicate: a study stopped early then holds whole replicates (every sample at its first
+    /// placements), a balanced design its summaries can use, not the first samples alone.
     pub fn todo(&self) -> Vec<u64> {
         let index = self.index.lock().unwrap();
         let finished = self.finished.lock().unwrap();
-        (0..self.results.runs.len() as u64)
+        let mut todo: Vec<u64> = (0..self.results.runs.len() as u64)
             .step_by(self.chunk as usize)
             .filter(|first| !finished.contains(first))
             .filter(|&first| self.chunk_range(first).any(|i| self.needs_work(&index, i)))
-            .collect()
+            .collect();
+        todo.sort_by_key(|&first| (self.results.runs[first as usize].replicate, first));
+        todo
     }
 
     /// One pass of every worker over `todo`; returns how many chunks this pass claimed.
