@@ -49,6 +49,22 @@ fn coefficients(law: &PairLaw, phys: PairPhysics) -> LawCoefficients {
 pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
     p.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
     p.torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
+    if mat.pp.rolls() {
+        particle_pairs_rolling(p, nl, mat, dt, tally);
+    } else {
+        particle_pairs_with::<false>(p, nl, mat, dt, tally);
+    }
+}
+
+/// The rolling instance out of line, so that the rolling-free one, inlined above, is laid out
+/// as if it were the only loop (inlined side by side, it cost 0.56 % more instructions).
+#[inline(never)]
+fn particle_pairs_rolling(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
+    particle_pairs_with::<true>(p, nl, mat, dt, tally);
+}
+
+#[inline(always)]
+fn particle_pairs_with<const ROLLING: bool>(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
     // Distinct slices (not fields behind one `&mut`) tell the compiler nothing aliases.
     // All of one length: one bounds check on `j` serves every array.
     let n = p.len();
@@ -64,11 +80,8 @@ pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &Ma
     };
     let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
     let (row_start, nbr, phys, hist) = (&nl.row_start, &nl.nbr, &nl.phys, &mut nl.hist);
-    if mat.pp.rolls() {
-        pair_kernel::<true>(&state, force, torque, row_start, nbr, phys, hist, &mut nl.roll, &mat.pp, dt, tally);
-    } else {
-        pair_kernel::<false>(&state, force, torque, row_start, nbr, phys, hist, &mut [], &mat.pp, dt, tally);
-    }
+    let roll: &mut [Vec3] = if ROLLING { &mut nl.roll } else { &mut [] };
+    pair_kernel::<ROLLING>(&state, force, torque, row_start, nbr, phys, hist, roll, &mat.pp, dt, tally);
 }
 
 /// The rolling constants of the pair `(i, j)` with normal stiffness `kn`.
