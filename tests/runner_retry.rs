@@ -82,11 +82,18 @@ fn max_runs_bounds_one_invocation() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("nowhere is not a results folder"));
 }
 
-/// Runs are taken replicate by replicate, so a study stopped early (here by `--max-runs`) holds
-/// whole replicates: every grid level at its first placements, not the first levels alone.
+/// Runs are taken replicate by replicate (in blocks of one replicate per worker), so a study
+/// stopped early (here by `--max-runs`) holds whole replicates: every grid level at its first
+/// placements, not the first levels alone.
 #[test]
 fn a_study_stopped_early_holds_whole_replicates() {
-    let root = scratch("retry-balanced");
+    for jobs in ["1", "2"] {
+        stopped_early_holds_whole_replicates(jobs);
+    }
+}
+
+fn stopped_early_holds_whole_replicates(jobs: &str) {
+    let root = scratch(&format!("retry-balanced-{jobs}"));
     write(
         &root,
         "grid.toml",
@@ -94,7 +101,7 @@ fn a_study_stopped_early_holds_whole_replicates() {
     );
     uq_ok(&root, &["plan", "grid.toml", "--out", "g"]);
     let g = root.join("g");
-    uq_ok(&root, &["run", "g", "--jobs", "1", "--max-runs", "6"]);
+    uq_ok(&root, &["run", "g", "--jobs", jobs, "--max-runs", "6"]);
 
     let plan = uq::study::Results::open(&g).unwrap();
     let mut held: Vec<(u64, u64)> = latest_rows(&g)
@@ -104,5 +111,5 @@ fn a_study_stopped_early_holds_whole_replicates() {
     held.sort();
     // The plan numbers the runs level by level; the first six taken are replicates 0 and 1 of
     // each of the three levels.
-    assert_eq!(held, vec![(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2)]);
+    assert_eq!(held, vec![(0, 0), (0, 1), (0, 2), (1, 0), (1, 1), (1, 2)], "--jobs {jobs}");
 }

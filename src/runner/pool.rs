@@ -147,9 +147,11 @@ impl<'a> Pool<'a> {
         }
     }
 
-    /// The chunks (first run ids) this process still has to see through, replicate by
-    /// replicate: a study stopped early then holds whole replicates (every sample at its first
-    /// placements), a balanced design its summaries can use, not the first samples alone.
+    /// The chunks (first run ids) this process still has to see through, in blocks of as many
+    /// replicates as it has workers: a study stopped early then holds whole replicates (every
+    /// sample at its first placements), a balanced design its summaries can use, not the first
+    /// samples alone. Within a block the workers start on different replicates, so with shared
+    /// placements none waits while another settles the placement it needs.
     pub fn todo(&self) -> Vec<u64> {
         let index = self.index.lock().unwrap();
         let finished = self.finished.lock().unwrap();
@@ -158,7 +160,8 @@ impl<'a> Pool<'a> {
             .filter(|first| !finished.contains(first))
             .filter(|&first| self.chunk_range(first).any(|i| self.needs_work(&index, i)))
             .collect();
-        todo.sort_by_key(|&first| (self.results.runs[first as usize].replicate, first));
+        let block = self.opts.jobs.max(1) as u64;
+        todo.sort_by_key(|&first| (self.results.runs[first as usize].replicate / block, first));
         todo
     }
 
