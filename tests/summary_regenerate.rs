@@ -1,26 +1,24 @@
-//! The published table-2 summary is remade from its result rows: `results/table2/placement`
-//! (committed, read-only here) copied to a scratch folder and summarized by `uq summarize` gives
-//! every number of the committed Parquet tables and `summary.json` bit for bit, and a second copy
-//! whose part files are read in another order gives the same numbers again. Independent of how
-//! many runs the folder holds (the table-2 campaign keeps adding part files): the committed
-//! summary is compared when it was made from the rows present, and the two copies always.
+//! The published table-2 summaries are remade from their result rows: each committed folder of
+//! `results/table2` (read-only here) copied to a scratch folder and summarized by `uq summarize`
+//! gives every number of the committed Parquet tables and `summary.json` bit for bit, and a
+//! second copy whose part files are read in another order gives the same numbers again.
 
 use polars::prelude::{DataFrame, DataType, ParquetReader, SerReader};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const COMMITTED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/results/table2/placement");
+const TABLE2: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/results/table2");
 const FOLDER_FILES: [&str; 4] = ["study.toml", "manifest.json", "plan.parquet", "scene.toml"];
 
 /// Copies the folder's plan and rows (not its summary) to `to`; `rename` gives each part file
 /// its new name, so the copies are read in different orders.
-fn copy_rows(to: &Path, rename: impl Fn(usize, &str) -> String) -> usize {
+fn copy_rows(committed: &Path, to: &Path, rename: impl Fn(usize, &str) -> String) -> usize {
     let _ = std::fs::remove_dir_all(to);
     std::fs::create_dir_all(to.join("runs")).unwrap();
     for f in FOLDER_FILES {
-        std::fs::copy(Path::new(COMMITTED).join(f), to.join(f)).unwrap();
+        std::fs::copy(committed.join(f), to.join(f)).unwrap();
     }
-    let mut parts: Vec<PathBuf> = std::fs::read_dir(Path::new(COMMITTED).join("runs"))
+    let mut parts: Vec<PathBuf> = std::fs::read_dir(committed.join("runs"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "parquet"))
@@ -79,28 +77,30 @@ fn assert_same_numbers(a: &Path, b: &Path) {
     assert_eq!(json(&a.join("summary.json")), json(&b.join("summary.json")), "summary.json");
 }
 
+/// The three committed folders: the placement and parameter studies (50 runs each, the default
+/// scene) and the reduced nested study (100 runs).
 #[test]
-fn the_committed_table2_summary_is_regenerated_from_its_rows() {
-    let committed = Path::new(COMMITTED).join("summary");
+fn the_committed_table2_summaries_are_regenerated_from_their_rows() {
+    for folder in ["placement", "parameters", "nested-quick"] {
+        regenerates(folder);
+    }
+}
+
+fn regenerates(folder: &str) {
+    let committed_dir = Path::new(TABLE2).join(folder);
+    let committed = committed_dir.join("summary");
     let published = json(&committed.join("summary.json"));
     let resamples = published["bootstrap"]["resamples"].as_u64().unwrap();
-    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("summary-regenerate");
+    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("summary-regenerate").join(folder);
     let (a, b) = (scratch.join("a"), scratch.join("b"));
-    let parts = copy_rows(&a, |_, name| name.to_string());
+    let parts = copy_rows(&committed_dir, &a, |_, name| name.to_string());
     // The second copy's part files are named so they are read last-first.
-    copy_rows(&b, |k, name| format!("part-{:06}-{name}", 999_999 - k));
-    assert!(parts >= 10, "the committed folder has its rows ({parts} part files)");
+    copy_rows(&committed_dir, &b, |k, name| format!("part-{:06}-{name}", 999_999 - k));
+    assert!(parts >= 2, "{folder}: the committed folder has its rows ({parts} part files)");
     summarize(&a, resamples);
     summarize(&b, resamples);
     assert_same_numbers(&a.join("summary"), &b.join("summary"));
-
     let regenerated = json(&a.join("summary/summary.json"));
-    let (was, now) = (published["n_done"].as_u64().unwrap(), regenerated["n_done"].as_u64().unwrap());
-    if was == now {
-        assert_same_numbers(&committed, &a.join("summary"));
-    } else {
-        // The campaign added rows since the summary was committed: nothing to compare it with.
-        assert!(now > was, "rows are only ever added: the summary had {was} runs, the folder {now}");
-        eprintln!("NOTE: results/table2/placement/summary was made from {was} runs and the folder now has {now}: re-summarize it; compared the two fresh copies only");
-    }
+    assert_eq!(published["n_done"], regenerated["n_done"], "{folder}: the committed summary was made from the rows committed beside it");
+    assert_same_numbers(&committed, &a.join("summary"));
 }
