@@ -87,13 +87,16 @@ fn placement_study_u_input_is_the_sampling_error_of_the_mean() {
     assert_eq!(v.study_simulation.unwrap().mean, 39.3);
 }
 
-#[test]
-fn crossed_design_splits_additive_effects_exactly() {
-    // Every parameter sample runs the same five placements; y = P(sample) + Q(placement) with no
-    // interaction, so the two-way ANOVA gives the variances of the two effects exactly.
-    let (a, b) = (8u64, 5u64);
-    let p_eff = |s: u64| (s as f64 * 0.37).sin();
-    let q_eff = |r: u64| 0.2 * r as f64 * r as f64;
+fn p_eff(s: u64) -> f64 {
+    (s as f64 * 0.37).sin()
+}
+
+fn q_eff(r: u64) -> f64 {
+    0.2 * r as f64 * r as f64
+}
+
+/// Every one of `a` parameter samples runs the same `b` placements, `y = P(sample) + Q(placement)`.
+fn crossed_rows(a: u64, b: u64) -> Vec<Row> {
     let mut rows = Vec::new();
     for s in 0..a {
         for r in 0..b {
@@ -109,18 +112,50 @@ fn crossed_design_splits_additive_effects_exactly() {
             });
         }
     }
+    rows
+}
+
+fn variance(x: Vec<f64>) -> f64 {
+    let m = x.iter().sum::<f64>() / x.len() as f64;
+    x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64
+}
+
+#[test]
+fn crossed_design_splits_additive_effects_exactly() {
+    // No interaction, so the two-way ANOVA gives the variances of the two effects exactly.
+    let (a, b) = (8u64, 5u64);
+    let rows = crossed_rows(a, b);
     let dir = fresh_dir("crossed");
     let study = "name = \"crossed\"\nmodel = \"test\"\nseed = 5\n[design]\nkind = \"sobol\"\nn = 8\nreplicates = 5\nplacement = \"shared\"\n";
     write(&dir, study, &["p"], &["angle"], &rows, 6, &scrambled(rows.len()));
     let (_, s) = summarize(&dir, &Options::default()).unwrap();
     assert_eq!(s.selection.design, Design::Crossed);
     let v = &s.variance_split[0];
-    let var = |x: Vec<f64>| {
-        let m = x.iter().sum::<f64>() / x.len() as f64;
-        x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64
-    };
-    let (vp, vq) = (var((0..a).map(p_eff).collect()), var((0..b).map(q_eff).collect()));
+    let (vp, vq) = (variance((0..a).map(p_eff).collect()), variance((0..b).map(q_eff).collect()));
     assert_eq!(v.method, "crossed");
+    assert!(v.interaction.value.abs() < 1e-12);
+    assert!((v.parameters.value - vp).abs() < 1e-12, "{} vs {vp}", v.parameters.value);
+    assert!((v.placement.value - vq).abs() < 1e-12, "{} vs {vq}", v.placement.value);
+}
+
+/// A crossed study in progress: the last placement has reached only three of the eight samples.
+/// Its three ok runs are held back whole, so the analysis is the four-placement design's (the
+/// split exact again); used row by row they would shift those samples' means by Q(4).
+#[test]
+fn crossed_study_in_progress_uses_whole_placements() {
+    let (a, b) = (8u64, 5u64);
+    let mut rows = crossed_rows(a, b);
+    for r in rows.iter_mut().filter(|r| r.replicate == b - 1 && r.sample >= 3) {
+        r.result = None;
+    }
+    let dir = fresh_dir("crossed-in-progress");
+    let study = "name = \"crossed\"\nmodel = \"test\"\nseed = 5\n[design]\nkind = \"sobol\"\nn = 8\nreplicates = 5\nplacement = \"shared\"\n";
+    write(&dir, study, &["p"], &["angle"], &rows, 6, &scrambled(rows.len()));
+    let (_, s) = summarize(&dir, &Options::default()).unwrap();
+    assert_eq!((s.selection.n_ok, s.selection.n_pending, s.selection.n_used, s.selection.n_dropped), (35, 5, 32, 3));
+    assert!(s.selection.rows.iter().all(|&i| i as u64 % b != b - 1), "no row of the open placement");
+    let v = &s.variance_split[0];
+    let (vp, vq) = (variance((0..a).map(p_eff).collect()), variance((0..b - 1).map(q_eff).collect()));
     assert!(v.interaction.value.abs() < 1e-12);
     assert!((v.parameters.value - vp).abs() < 1e-12, "{} vs {vp}", v.parameters.value);
     assert!((v.placement.value - vq).abs() < 1e-12, "{} vs {vq}", v.placement.value);

@@ -3,7 +3,9 @@
 //! A run is usable when its status is `ok`. A Saltelli design is used by whole samples: the
 //! estimators pair `A`, `B` and every `AB:<input>` row of one sample, so a sample with any run
 //! failed or not yet finished is dropped whole, never row by row (a lone row would bias the
-//! indices). Other designs use every `ok` run.
+//! indices). Likewise a design whose samples share placements (crossed: a grid with
+//! `placement = "shared"`) holds back, while it runs, every placement with a run not yet finished,
+//! so the samples are compared on the same placements. Other designs use every `ok` run.
 
 use super::read::Results;
 use std::collections::BTreeMap;
@@ -113,6 +115,30 @@ impl Selection {
                     sel.n_dropped
                 );
                 sel.saltelli = complete;
+            }
+            Design::Crossed => {
+                // A placement still running at some sample would enter only the samples it has
+                // reached, and the samples' means would differ by placement noise the pairing
+                // is there to remove: while the study is in progress a placement is used whole.
+                let is_done = |i: usize| results.finished.contains_key(&results.plan[i].run_id);
+                let mut open: Vec<u64> = (0..n_planned).filter(|&i| !is_done(i)).map(|i| results.plan[i].seed_placement).collect();
+                open.sort_unstable();
+                open.dedup();
+                let mut placements: Vec<u64> = results.plan.iter().map(|r| r.seed_placement).collect();
+                placements.sort_unstable();
+                placements.dedup();
+                let held = |i: usize| open.binary_search(&results.plan[i].seed_placement).is_ok();
+                sel.rows = (0..n_planned).filter(|&i| ok(i) && !held(i)).collect();
+                sel.n_used = sel.rows.len();
+                sel.n_dropped = n_ok - sel.n_used;
+                sel.rule = format!(
+                    "shared placements are used whole while the study runs: {} of {} placements finished at every sample; {} held back with runs not yet finished, leaving out {} ok runs; {} failed runs are left out",
+                    placements.len() - open.len(),
+                    placements.len(),
+                    open.len(),
+                    sel.n_dropped,
+                    sel.n_failed
+                );
             }
             _ => {
                 sel.rows = (0..n_planned).filter(|&i| ok(i)).collect();
