@@ -69,7 +69,7 @@ pub fn document(results: &Results, s: &Summary, figures: &[Figure]) -> Vec<Block
         s.seed
     )));
     if sel.n_pending > 0 {
-        doc.push(Paragraph(format!("This study is not finished: {} of {} runs are still to run; figures below use the {} finished ones available.", sel.n_pending, sel.n_planned, sel.n_used)));
+        doc.push(Paragraph(format!("This study is not finished: {} of {} runs are still to run; figures below use the {} finished runs the design can use so far.", sel.n_pending, sel.n_planned, sel.n_used)));
     }
 
     doc.push(Heading(2, "Distribution (the table-2 layout)".into()));
