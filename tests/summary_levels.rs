@@ -277,3 +277,15 @@ fn cpu_time_is_reported_per_level_and_can_be_the_cost() {
     let report = std::fs::read_to_string(results.join("summary/report.md")).unwrap();
     assert!(report.contains("CPU s/run"), "{report}");
 }
+
+/// A bootstrap over a handful of placements cannot reach its tails: the summary says so once the
+/// levels rest on fewer than 10 (3 here), and not at 12.
+#[test]
+fn few_placements_are_flagged_as_rough_intervals() {
+    let inputs = "y0 = 0.0\nc = 1.0\np = 1.0\nsigma = 1.0";
+    let flagged = |v: &Value| v["notes"].as_array().unwrap().iter().any(|n| n.as_str().unwrap().contains("rough and too narrow"));
+    let (_, few) = study("few", &grid("few", "[1.0, 2.0]", 3, "shared", inputs, ""));
+    let (_, many) = study("many", &grid("many", "[1.0, 2.0]", 12, "shared", inputs, ""));
+    assert!(flagged(&few), "{}", few["notes"]);
+    assert!(!flagged(&many), "{}", many["notes"]);
+}

@@ -186,6 +186,20 @@ pub fn analyse(
     };
     let first = placements(&groups[0].1);
     let paired = first.len() > 1 && groups.iter().all(|(_, rows)| placements(rows) == first);
+    // A percentile bootstrap over a handful of units cannot reach the tails it is asked for: its
+    // intervals come out too narrow (with 2 placements there are only 3 distinct resamples).
+    let units = if paired {
+        let mut used_placements: Vec<u64> = ok_rows.iter().flatten().map(|&i| results.plan[i].seed_placement).collect();
+        used_placements.sort_unstable();
+        used_placements.dedup();
+        used_placements.len()
+    } else {
+        ok_rows.iter().map(Vec::len).filter(|&n| n > 0).min().unwrap_or(0)
+    };
+    if (1..10).contains(&units) {
+        let what = if paired { format!("{units} placements shared by the levels") } else { format!("as few as {units} runs at a level") };
+        notes.push(format!("`{output}`: the level means rest on {what}: their bootstrap intervals (and the calibration's) are rough and too narrow (a rule of thumb asks for 10)"));
+    }
     let samples = LevelSamples {
         values: ok_rows.iter().map(|rows| rows.iter().map(|&i| value_of(i, k)).collect()).collect(),
         units: paired.then(|| {
