@@ -189,10 +189,7 @@ pub fn analyse(
     // A percentile bootstrap over a handful of units cannot reach the tails it is asked for: its
     // intervals come out too narrow (with 2 placements there are only 3 distinct resamples).
     let units = if paired {
-        let mut used_placements: Vec<u64> = ok_rows.iter().flatten().map(|&i| results.plan[i].seed_placement).collect();
-        used_placements.sort_unstable();
-        used_placements.dedup();
-        used_placements.len()
+        placements(&ok_rows.concat()).len()
     } else {
         ok_rows.iter().map(Vec::len).filter(|&n| n > 0).min().unwrap_or(0)
     };

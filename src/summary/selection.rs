@@ -121,12 +121,14 @@ impl Selection {
                 // reached, and the samples' means would differ by placement noise the pairing
                 // is there to remove: while the study is in progress a placement is used whole.
                 let is_done = |i: usize| results.finished.contains_key(&results.plan[i].run_id);
-                let mut open: Vec<u64> = (0..n_planned).filter(|&i| !is_done(i)).map(|i| results.plan[i].seed_placement).collect();
-                open.sort_unstable();
-                open.dedup();
-                let mut placements: Vec<u64> = results.plan.iter().map(|r| r.seed_placement).collect();
-                placements.sort_unstable();
-                placements.dedup();
+                let placements_of = |rows: &mut dyn Iterator<Item = usize>| {
+                    let mut p: Vec<u64> = rows.map(|i| results.plan[i].seed_placement).collect();
+                    p.sort_unstable();
+                    p.dedup();
+                    p
+                };
+                let open = placements_of(&mut (0..n_planned).filter(|&i| !is_done(i)));
+                let placements = placements_of(&mut (0..n_planned));
                 let held = |i: usize| open.binary_search(&results.plan[i].seed_placement).is_ok();
                 sel.rows = (0..n_planned).filter(|&i| ok(i) && !held(i)).collect();
                 sel.n_used = sel.rows.len();
