@@ -55,6 +55,8 @@ pub(super) struct Pool<'a> {
     /// Run id -> the failed attempt that `--retry-failed` redoes.
     pub retry_of: HashMap<u64, u64>,
     started_here: AtomicU64,
+    /// Taken while a worker claims its next chunk and reserves its runs.
+    turn: Mutex<()>,
     finished_here: AtomicU64,
     running: AtomicU64,
     part_seq: AtomicU64,
@@ -92,6 +94,7 @@ impl<'a> Pool<'a> {
             finished: Mutex::default(),
             retry_of,
             started_here: AtomicU64::new(0),
+            turn: Mutex::new(()),
             finished_here: AtomicU64::new(0),
             running: AtomicU64::new(0),
             part_seq: AtomicU64::new(0),
@@ -175,13 +178,18 @@ impl<'a> Pool<'a> {
 
     fn worker(&self, todo: &[u64], cursor: &AtomicUsize, claimed: &AtomicU64) {
         while !self.stopping() {
+            // Chunks are claimed and their runs reserved in `todo`'s order, one worker at a time,
+            // so `--max-runs` starts the first runs of that order whatever the worker count.
+            let turn = self.turn.lock().unwrap();
             let Some(&first) = todo.get(cursor.fetch_add(1, Ordering::Relaxed)) else { break };
             let range = self.chunk_range(first);
             let retry = range.clone().any(|i| self.retry_of.contains_key(&self.results.runs[i].run_id));
             match self.claims.acquire(first, range.len() as u64, retry) {
                 Ok(Acquire::Got(h)) => {
                     claimed.fetch_add(1, Ordering::Relaxed);
-                    self.work_on(first, range, h);
+                    let Some(runs) = self.reserve(first, range, h) else { continue };
+                    drop(turn);
+                    self.work_on(first, runs);
                 }
                 Ok(Acquire::Busy(_)) => {}
                 Ok(Acquire::Done(_)) => {
@@ -192,11 +200,14 @@ impl<'a> Pool<'a> {
         }
     }
 
-    fn work_on(&self, first: u64, range: Range<usize>, h: Held) {
+    /// Holds the claimed chunk and reserves its runs against `--max-runs`: the runs to start,
+    /// each with whether it may start (`None` if the part files could not be re-read).
+    fn reserve(&self, first: u64, range: Range<usize>, h: Held) -> Option<Vec<(usize, bool)>> {
         if h.took_over {
             // A predecessor may have recorded some of these runs after we last looked.
             if let Err(e) = self.index.lock().unwrap().refresh(&self.results.runs_dir()) {
-                return self.fail(e.context("re-reading part files"));
+                self.fail(e.context("re-reading part files"));
+                return None;
             }
         }
         let todo: Vec<usize> = {
@@ -207,14 +218,24 @@ impl<'a> Pool<'a> {
             .lock()
             .unwrap()
             .insert(first, HeldChunk { held: h, outstanding: todo.len(), abandoned: false, open: true });
-        for &i in &todo {
-            let reserved = match self.opts.max_runs {
-                Some(max) if self.started_here.fetch_add(1, Ordering::SeqCst) >= max => {
-                    self.limit_reached.store(true, Ordering::Relaxed);
-                    false
-                }
-                _ => true,
-            };
+        let runs = todo
+            .into_iter()
+            .map(|i| {
+                let reserved = match self.opts.max_runs {
+                    Some(max) if self.started_here.fetch_add(1, Ordering::SeqCst) >= max => {
+                        self.limit_reached.store(true, Ordering::Relaxed);
+                        false
+                    }
+                    _ => true,
+                };
+                (i, reserved)
+            })
+            .collect();
+        Some(runs)
+    }
+
+    fn work_on(&self, first: u64, runs: Vec<(usize, bool)>) {
+        for (i, reserved) in runs {
             if !reserved || self.cancel.load(Ordering::Relaxed) || self.failed_flag.load(Ordering::Relaxed) {
                 self.give_up_one(first);
                 continue;
