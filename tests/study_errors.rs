@@ -91,6 +91,32 @@ fn empty_truncation_is_refused() {
 }
 
 #[test]
+fn a_tie_to_an_unknown_input_or_out_of_range_is_refused() {
+    refused(
+        "errors-tie-unknown",
+        &repose(r#"pw.rolling_friction = { dist = "same_as", input = "pp.rolling_fiction" }"#),
+        &["inputs.pw.rolling_friction.input", "\"pp.rolling_fiction\" is not an input of this study"],
+    );
+    // A tie to a tie: its source must be fixed or drawn.
+    refused(
+        "errors-tie-chain",
+        &repose(
+            "pp.rolling_friction = 0.01\npw.rolling_friction = { dist = \"same_as\", input = \"pp.rolling_friction\" }\n\
+             pp.rolling_damping = { dist = \"same_as\", input = \"pw.rolling_friction\" }",
+        ),
+        &["inputs.pp.rolling_damping.input", "same_as names one of: pp.rolling_friction"],
+    );
+    // pw's restitution must stay in (0, 1]; a source reaching 1.5 cannot be copied into it.
+    refused(
+        "errors-tie-range",
+        &repose(
+            "box.lip_height = { dist = \"uniform\", low = 0.5, high = 1.5 }\npw.restitution = { dist = \"same_as\", input = \"box.lip_height\" }",
+        ),
+        &["inputs.pw.restitution.input", "outside the physical range of pw.restitution, (0, 1]"],
+    );
+}
+
+#[test]
 fn restitution_above_one_is_refused() {
     refused(
         "errors-restitution-fixed",

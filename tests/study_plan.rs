@@ -205,3 +205,41 @@ fn every_shipped_study_plans() {
         assert_eq!(placements_at(mu), first, "level {mu} has its own placements");
     }
 }
+
+/// `same_as` ties an input to another one of the same run: the pair is one dimension of the
+/// design (a 3-level grid over the source gives 3 samples, not 9), the tied column equals the
+/// source's in every run, and the tied input takes the source's distribution in the plan's notes.
+#[test]
+fn a_tied_input_takes_its_sources_value_in_every_run() {
+    let text = "name = \"t\"\nmodel = \"repose-box\"\nscene = \"scenes/repose-box.toml\"\nseed = 3\n[design]\nkind = \"grid\"\nreplicates = 2\n\
+[inputs.pp]\nrolling_friction = { dist = \"values\", values = [0.0, 0.01, 0.05] }\n\
+[inputs.pw]\nrolling_friction = { dist = \"same_as\", input = \"pp.rolling_friction\" }\n";
+    let p = plan(text);
+    assert_eq!(p.n_samples, 3);
+    assert_eq!(p.runs.len(), 6);
+    let (pp, pw) = (column(&p, "pp.rolling_friction"), column(&p, "pw.rolling_friction"));
+    assert_eq!(pp, pw);
+    let mut levels = pp.clone();
+    levels.sort_by(f64::total_cmp);
+    levels.dedup();
+    assert_eq!(levels, [0.0, 0.01, 0.05]);
+    let note = p.inputs.iter().find(|n| n.name == "pw.rolling_friction").unwrap();
+    let source = p.inputs.iter().find(|n| n.name == "pp.rolling_friction").unwrap();
+    assert_eq!((note.mean, note.sd, note.planned_min, note.planned_max), (source.mean, source.sd, 0.0, 0.05));
+    assert_eq!(study(text).varied().map(|i| i.name.as_str()).collect::<Vec<_>>(), ["pp.rolling_friction"]);
+
+    // Tied to a drawn input, it follows every draw, after the friction rule: pw's dynamic angle
+    // tied to pp's static one is refused where pw's static angle is lower (dynamic <= static).
+    let lhs = "name = \"t\"\nmodel = \"repose-box\"\nscene = \"scenes/repose-box.toml\"\nseed = 3\n[design]\nkind = \"lhs\"\nn = 32\n\
+[inputs.pp]\nrestitution = { dist = \"uniform\", low = 0.5, high = 0.9 }\n\
+[inputs.pw]\nrestitution = { dist = \"same_as\", input = \"pp.restitution\" }\n";
+    let p = plan(lhs);
+    assert_eq!(column(&p, "pp.restitution"), column(&p, "pw.restitution"));
+    assert_eq!(column(&p, "pp.restitution").iter().map(|x| x.to_bits()).collect::<HashSet<_>>().len(), 32);
+    let broken = "name = \"t\"\nmodel = \"repose-box\"\nscene = \"scenes/repose-box.toml\"\nseed = 3\n[design]\nkind = \"lhs\"\nn = 8\n\
+[inputs.pp]\nstatic_friction_deg = { dist = \"uniform\", low = 30.0, high = 40.0 }\n\
+[inputs.pw]\nstatic_friction_deg = 20.0\ndynamic_friction_deg = { dist = \"same_as\", input = \"pp.static_friction_deg\" }\n";
+    let e = Plan::new(&study(broken)).unwrap_err();
+    assert_eq!(e.field, "inputs.pw.dynamic_friction_deg");
+    assert!(e.message.contains("through same_as") && e.message.contains("dynamic <= static"), "{}", e.message);
+}

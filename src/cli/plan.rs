@@ -39,6 +39,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     "  {:<28} mean {:<12.6} sd {:<12.6} planned [{:.6}, {:.6}]",
                     note.name, note.mean, note.sd, note.planned_min, note.planned_max
                 );
+                if let crate::study::inputs::Dist::SameAs { input } = &note.dist {
+                    println!("  {:<28} (the value of {input} in every run)", "");
+                }
             }
             for f in &plan.friction {
                 let policy = match f.policy {

@@ -159,7 +159,7 @@ impl Study {
 
     /// The inputs drawn from a distribution (the design's dimensions), in order.
     pub fn varied(&self) -> impl Iterator<Item = &Input> {
-        self.inputs.iter().filter(|i| !i.is_fixed())
+        self.inputs.iter().filter(|i| i.is_varied())
     }
 
     pub fn input_names(&self) -> Vec<String> {
@@ -210,22 +210,30 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     };
     let known = model.input_names();
 
-    let mut inputs = Vec::new();
-    flatten_inputs(&raw.inputs, "", &mut inputs)?;
-    let inputs: Vec<Input> = inputs
-        .into_iter()
-        .map(|(name, dist)| {
-            if !known.contains(&name) {
-                let hint = match nearest(&name, known.iter().map(String::as_str)) {
-                    Some(n) => format!("; did you mean {n}?"),
-                    None => String::new(),
-                };
-                return Err(InputError::new(
-                    format!("inputs.{name}"),
-                    format!("model {} has no input {name}{hint} (its inputs: {})", raw.model, known.join(", ")),
-                ));
-            }
-            Input::new(&name, dist)
+    let mut leaves = Vec::new();
+    flatten_inputs(&raw.inputs, "", &mut leaves)?;
+    if let Some((name, _)) = leaves.iter().find(|(name, _)| !known.contains(name)) {
+        let hint = match nearest(name, known.iter().map(String::as_str)) {
+            Some(n) => format!("; did you mean {n}?"),
+            None => String::new(),
+        };
+        return Err(InputError::new(
+            format!("inputs.{name}"),
+            format!("model {} has no input {name}{hint} (its inputs: {})", raw.model, known.join(", ")),
+        ));
+    }
+    // Tied inputs copy the distribution of an untied one, so those are built first; the study
+    // file's order is kept, as it is the plan's column order.
+    let untied: Vec<Input> = leaves
+        .iter()
+        .filter(|(_, dist)| !matches!(dist, Dist::SameAs { .. }))
+        .map(|(name, dist)| Input::new(name, dist.clone()))
+        .collect::<Result<_, _>>()?;
+    let inputs: Vec<Input> = leaves
+        .iter()
+        .map(|(name, dist)| match dist {
+            Dist::SameAs { input } => Input::tied(name, input, &untied),
+            _ => Ok(untied.iter().find(|i| i.name == *name).expect("built above").clone()),
         })
         .collect::<Result<_, _>>()?;
 
@@ -245,7 +253,7 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
         return Err(InputError::new("design.levels", "levels belong to a grid design only"));
     }
     if d.kind == DesignKind::Grid {
-        let continuous = inputs.iter().any(|i| !matches!(i.dist, Dist::Fixed { .. } | Dist::Values { .. }));
+        let continuous = inputs.iter().any(|i| !matches!(i.dist, Dist::Fixed { .. } | Dist::Values { .. } | Dist::SameAs { .. }));
         match d.levels {
             None if continuous => {
                 return Err(InputError::new("design.levels", "a grid over a continuous input needs levels >= 1"));
@@ -289,7 +297,7 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
         }
     }
     if let Some(v) = &raw.levels {
-        let varied: Vec<String> = inputs.iter().filter(|i| !i.is_fixed()).map(|i| i.name.clone()).collect();
+        let varied: Vec<String> = inputs.iter().filter(|i| i.is_varied()).map(|i| i.name.clone()).collect();
         crate::summary::levels_spec::check(v, d.kind == DesignKind::Grid, &varied, &model.output_names(), raw.validation.is_some())?;
     }
     Ok(Study {

@@ -40,11 +40,22 @@ pub enum Dist {
     Values {
         values: Vec<f64>,
     },
+    /// The value another input of the study takes in the same run: two inputs that must move
+    /// together (a material's rolling friction on particles and walls) are one dimension of
+    /// the design, not two crossed ones.
+    SameAs {
+        input: String,
+    },
 }
 
 impl Dist {
     pub fn is_fixed(&self) -> bool {
         matches!(self, Dist::Fixed { .. })
+    }
+
+    /// Drawn by the design: neither fixed nor tied to another input.
+    pub fn is_varied(&self) -> bool {
+        !matches!(self, Dist::Fixed { .. } | Dist::SameAs { .. })
     }
 }
 
@@ -138,13 +149,52 @@ impl Input {
                 }
             }
             Dist::Normal { .. } | Dist::TruncatedNormal { .. } => {}
+            Dist::SameAs { .. } => unreachable!("a same_as input is built by Input::tied"),
         }
         let marginal = Marginal::new(&format!("inputs.{name}"), &dist, &range)?;
         Ok(Input { name: name.to_string(), dist, range, marginal })
     }
 
+    /// An input whose value is `source`'s in every run; it takes `source`'s distribution, which
+    /// must lie in its own physical range. `source` is one of `inputs` (the untied ones).
+    pub fn tied(name: &str, source: &str, inputs: &[Input]) -> Result<Input, InputError> {
+        let field = format!("inputs.{name}.input");
+        let Some(src) = inputs.iter().find(|i| i.name == source) else {
+            let names: Vec<&str> = inputs.iter().map(|i| i.name.as_str()).collect();
+            return Err(InputError::new(
+                field,
+                format!(
+                    "{source:?} is not an input of this study that is fixed or drawn (same_as names one of: {})",
+                    names.join(", ")
+                ),
+            ));
+        };
+        let range = PhysicalRange::of(name);
+        let (lo, hi) = src.marginal.support();
+        if !(range.contains(lo) && range.contains(hi)) {
+            return Err(InputError::new(
+                field,
+                format!("{source} reaches [{lo}, {hi}], outside the physical range of {name}, {range}"),
+            ));
+        }
+        let dist = Dist::SameAs { input: source.to_string() };
+        Ok(Input { name: name.to_string(), dist, range, marginal: src.marginal.clone() })
+    }
+
     pub fn is_fixed(&self) -> bool {
         self.dist.is_fixed()
+    }
+
+    pub fn is_varied(&self) -> bool {
+        self.dist.is_varied()
+    }
+
+    /// The input this one copies, if it is tied.
+    pub fn source(&self) -> Option<&str> {
+        match &self.dist {
+            Dist::SameAs { input } => Some(input),
+            _ => None,
+        }
     }
 }
 

@@ -78,7 +78,13 @@ fn friction_pairs(names: &[String]) -> Vec<(String, usize, usize)> {
 impl Plan {
     pub fn new(study: &Study) -> Result<Plan, InputError> {
         let names = study.input_names();
-        let varied: Vec<usize> = (0..names.len()).filter(|&i| !study.inputs[i].is_fixed()).collect();
+        let varied: Vec<usize> = (0..names.len()).filter(|&i| study.inputs[i].is_varied()).collect();
+        let ties: Vec<(usize, usize)> = (0..names.len())
+            .filter_map(|i| {
+                let source = study.inputs[i].source()?;
+                Some((i, names.iter().position(|n| n == source)?))
+            })
+            .collect();
         let varied_names: Vec<String> = varied.iter().map(|&i| names[i].clone()).collect();
         let marginals: Vec<_> = study.inputs.iter().map(|i| &i.marginal).collect();
         let levels: Vec<usize> =
@@ -105,6 +111,8 @@ impl Plan {
         let mut samples = Vec::with_capacity(points.len());
         for p in &points {
             let mut values: Vec<f64> = (0..names.len()).map(|i| value_of(i, &p.u)).collect();
+            let tie = |values: &mut Vec<f64>| ties.iter().for_each(|&(i, src)| values[i] = values[src]);
+            tie(&mut values);
             for (k, (contact, s, d)) in pairs.iter().enumerate() {
                 if values[*d] <= values[*s] {
                     continue;
@@ -128,12 +136,26 @@ impl Plan {
                                 ));
                             }
                             for &i in [s, d] {
-                                if !study.inputs[i].is_fixed() {
+                                if study.inputs[i].is_varied() {
                                     values[i] = marginals[i].quantile(uniform_open(&mut rng));
                                 }
                             }
                         }
                     }
+                }
+            }
+            tie(&mut values);
+            // A tie cannot bend to the friction rule without breaking; one that would break it
+            // is refused rather than silently changed.
+            for (contact, s, d) in &pairs {
+                if values[*d] > values[*s] {
+                    return Err(InputError::new(
+                        format!("inputs.{}", names[*d]),
+                        format!(
+                            "{} above the static angle {} of {contact} in sample {} through same_as: dynamic <= static is required",
+                            values[*d], values[*s], p.sample
+                        ),
+                    ));
                 }
             }
             samples.push(values);

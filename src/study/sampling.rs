@@ -37,6 +37,7 @@ impl Marginal {
                 }
                 return Ok(Marginal::Values(values.clone()));
             }
+            Dist::SameAs { .. } => unreachable!("a same_as input takes its source's marginal (Input::tied)"),
         }))
     }
 
