@@ -289,3 +289,21 @@ fn few_placements_are_flagged_as_rough_intervals() {
     assert!(flagged(&few), "{}", few["notes"]);
     assert!(!flagged(&many), "{}", many["notes"]);
 }
+
+/// A `same_as` input moves with its source: the levels are its source's (not the pairs of both),
+/// and the summary analyses the source only and says so. `c` tied to `h`: y = 10 + h h^2 exactly.
+#[test]
+fn a_tied_input_is_analysed_as_its_source() {
+    let s = grid("tied", "[0.25, 0.5, 1.0]", 2, "shared", "y0 = 10.0\np = 2.0\nc = { dist = \"same_as\", input = \"h\" }", "");
+    let (_, v) = study("tied", &s);
+    assert_eq!(v["levels"]["inputs"], serde_json::json!(["h"]), "{}", v["levels"]);
+    let levels = v["levels"]["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 3);
+    for l in levels {
+        let h = f(&l["values"]["h"]);
+        assert!((f(&l["mean"]["value"]) - (10.0 + h * h * h)).abs() < 1e-12, "{l}");
+    }
+    assert_eq!(v["varied_inputs"], serde_json::json!(["h"]), "{}", v["varied_inputs"]);
+    let said = v["notes"].as_array().unwrap().iter().any(|n| n.as_str().unwrap().contains("c is the same as h in every run"));
+    assert!(said, "{}", v["notes"]);
+}

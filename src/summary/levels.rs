@@ -151,7 +151,13 @@ pub fn analyse(
     let k = column(&output).ok_or_else(|| err(results, "levels.output", format!("{output:?} is not an output of this study; outputs: {}", results.outputs.join(", "))))?;
     let inputs: Vec<String> = match &spec.inputs {
         Some(list) => list.clone(),
-        None => results.inputs.iter().enumerate().filter(|(j, _)| varies(results, *j)).map(|(_, n)| n.clone()).collect(),
+        None => results
+            .inputs
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| varies(results, *j) && results.tied_to(*j).is_none())
+            .map(|(_, n)| n.clone())
+            .collect(),
     };
     let cols: Vec<usize> = inputs
         .iter()

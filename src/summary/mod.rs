@@ -102,6 +102,11 @@ pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
     let mut notes = Vec::new();
 
     let varied_inputs = varied_inputs(&results, &selection);
+    for (j, name) in results.inputs.iter().enumerate() {
+        if let Some(source) = results.tied_to(j) {
+            notes.push(format!("{name} is the same as {source} in every run (same_as): analysed as {source}"));
+        }
+    }
     let distribution = distribution::rows(&results, &selection, options, seed);
     let validation = match &spec {
         Some(spec) => {
@@ -177,12 +182,13 @@ fn analysed_outputs(results: &Results, spec: Option<&ValidationSpec>) -> Result<
     Ok(list)
 }
 
-/// Inputs that take more than one value among the rows used.
+/// Inputs that take more than one value among the rows used, but for those tied to another.
 fn varied_inputs(results: &Results, selection: &Selection) -> Vec<String> {
     results
         .inputs
         .iter()
         .enumerate()
+        .filter(|(j, _)| results.tied_to(*j).is_none())
         .filter(|(j, _)| {
             let mut values = selection.rows.iter().map(|&i| results.plan[i].inputs[*j]);
             match values.next() {

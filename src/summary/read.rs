@@ -65,6 +65,16 @@ pub struct Results {
 }
 
 impl Results {
+    /// The input input `j` copies in every run (a `same_as` input of the study), if any: it
+    /// moves with its source, so it is not analysed as an input of its own (a regression on both
+    /// would be singular, and a level is its source's value).
+    pub fn tied_to(&self, j: usize) -> Option<&str> {
+        let inputs = self.manifest.get("inputs")?.as_array()?;
+        let entry = inputs.iter().find(|i| i.get("name").and_then(|n| n.as_str()) == Some(self.inputs[j].as_str()))?;
+        let dist = entry.get("dist")?;
+        (dist.get("dist")?.as_str()? == "same_as").then(|| dist.get("input")?.as_str())?
+    }
+
     /// Reads `dir`. A missing or unreadable folder or plan is an error; no part files is a study
     /// not run yet, which summarizes to counts only.
     pub fn read(dir: &Path) -> Result<Results> {
