@@ -80,9 +80,9 @@ fn noiseless_refinement_gives_the_exact_bias_order_extrapolation_and_gci() {
         assert!((f(&l["cost"]) - 1.0 / h).abs() < 1e-12, "steps = 1/h");
     }
     let c = &lv["convergence"];
-    assert_eq!(c["reference"], "h = 0.1250");
-    assert_eq!(c["below_tolerance"], serde_json::json!(["h = 0.1250", "h = 0.2500"]), "bias 0.094 < 0.2 < 0.469");
-    assert_eq!(c["recommended"], "h = 0.2500", "the cheaper of the two");
+    assert_eq!(c["reference"], "h = 0.125");
+    assert_eq!(c["below_tolerance"], serde_json::json!(["h = 0.125", "h = 0.25"]), "bias 0.094 < 0.2 < 0.469");
+    assert_eq!(c["recommended"], "h = 0.25", "the cheaper of the two");
     let sr = &c["series"];
     assert_eq!((sr["behaviour"].as_str(), sr["spacing"].as_str(), sr["constant_ratio"].as_bool()), (Some("monotone"), Some("value"), Some(true)));
     assert!((f(&sr["p"]["value"]) - 2.0).abs() < 1e-9, "{}", sr["p"]);
@@ -208,7 +208,7 @@ fn shipped_example_recommends_and_calibrates_as_its_comments_say() {
     let lv = &v["levels"];
     // Bias 4 (h^2 - 1/256): 0.047 and 0.23 are below 0.33, 0.98 is not; the noise (sigma 0.05,
     // 20 runs) moves the bounds by about 0.03, far from deciding.
-    assert_eq!(lv["convergence"]["recommended"], "h = 0.2500");
+    assert_eq!(lv["convergence"]["recommended"], "h = 0.25");
     let sr = &lv["convergence"]["series"];
     assert!(f(&sr["p"]["lo"]) < 2.0 && 2.0 < f(&sr["p"]["hi"]), "{}", sr["p"]);
     let c = &lv["calibration"][0];

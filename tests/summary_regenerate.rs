@@ -1,5 +1,5 @@
-//! The published table-2 summaries are remade from their result rows: each committed folder of
-//! `results/table2` (read-only here) copied to a scratch folder and summarized by `uq summarize`
+//! The published summaries are remade from their result rows: each committed folder of
+//! `results/` (read-only here) copied to a scratch folder and summarized by `uq summarize`
 //! gives every number of the committed Parquet tables and `summary.json` bit for bit, and a
 //! second copy whose part files are read in another order gives the same numbers again.
 
@@ -7,7 +7,7 @@ use polars::prelude::{DataFrame, DataType, ParquetReader, SerReader};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const TABLE2: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/results/table2");
+const RESULTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/results");
 const FOLDER_FILES: [&str; 4] = ["study.toml", "manifest.json", "plan.parquet", "scene.toml"];
 
 /// Copies the folder's plan and rows (not its summary) to `to`; `rename` gives each part file
@@ -80,14 +80,14 @@ fn assert_same_numbers(a: &Path, b: &Path) {
 /// The three committed folders: the placement and parameter studies (50 runs each, the default
 /// scene) and the reduced nested study (100 runs).
 #[test]
-fn the_committed_table2_summaries_are_regenerated_from_their_rows() {
-    for folder in ["placement", "parameters", "nested-quick"] {
+fn the_committed_summaries_are_regenerated_from_their_rows() {
+    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "discharge-chaos-quick"] {
         regenerates(folder);
     }
 }
 
 fn regenerates(folder: &str) {
-    let committed_dir = Path::new(TABLE2).join(folder);
+    let committed_dir = Path::new(RESULTS).join(folder);
     let committed = committed_dir.join("summary");
     let published = json(&committed.join("summary.json"));
     let resamples = published["bootstrap"]["resamples"].as_u64().unwrap();

@@ -119,8 +119,19 @@ pub struct Levels {
 impl Levels {
     /// `h = 0.125` / `a = 1, b = 2`.
     pub fn label(&self, l: usize) -> String {
-        self.inputs.iter().zip(&self.levels[l].values).map(|(n, v)| format!("{n} = {}", super::report::num(*v))).collect::<Vec<_>>().join(", ")
+        self.inputs.iter().zip(&self.levels[l].values).map(|(n, v)| format!("{n} = {}", level_value(*v))).collect::<Vec<_>>().join(", ")
     }
+}
+
+/// A level's value as the study file wrote it: the shortest text that reads back to the same
+/// number, plain or with an exponent, whichever is shorter. Rounded to significant digits (as
+/// the report's measured numbers are), levels 0.5 and 0.5000005 would print alike.
+pub fn level_value(v: f64) -> String {
+    if !v.is_finite() {
+        return "-".into();
+    }
+    let (plain, sci) = (format!("{v}"), format!("{v:e}"));
+    if sci.len() < plain.len() { sci } else { plain }
 }
 
 fn err(results: &Results, field: &str, message: String) -> InputError {
@@ -484,4 +495,19 @@ pub fn u_num_from(from: &UnumFrom, options: &Options) -> anyhow::Result<Unum> {
             level.n_ok
         )),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::level_value;
+
+    /// Levels print as the study file wrote them, so nearby levels stay apart and each label
+    /// reads back to its exact value.
+    #[test]
+    fn level_values_print_as_written() {
+        for (v, text) in [(0.5, "0.5"), (0.5000005, "0.5000005"), (80.0, "80"), (0.025, "0.025"), (2.0e9, "2e9"), (1e-10, "1e-10"), (-0.1, "-0.1")] {
+            assert_eq!(level_value(v), text);
+            assert_eq!(text.parse::<f64>().unwrap(), v);
+        }
+    }
 }

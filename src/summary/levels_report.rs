@@ -1,6 +1,7 @@
 //! The per-level analysis ([`super::levels`]) as report blocks, figures, Parquet tables and JSON.
 
 use super::figures::{Figure, slug};
+use super::levels::level_value;
 use super::report::{Block, num};
 use super::tables::Table;
 use super::{Estimate, Summary};
@@ -33,7 +34,11 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
     doc.push(Block::Paragraph(format!(
         "`{}` at each level of the sweep: its mean with a {level} bootstrap interval ({}), its sd, and the mean cost per run where the model reports it.",
         lv.output,
-        if lv.paired { "placements are shared by the levels and resampled jointly, so differences between levels carry no placement noise" } else { "each level's runs resampled on their own" }
+        if lv.paired {
+            "placements are shared by the levels and resampled jointly, so a settled pile's own effect cancels from differences between levels (the discharge's chaos does not: docs/numerics.md)"
+        } else {
+            "each level's runs resampled on their own"
+        }
     )));
     let conv = lv.convergence.as_ref();
     let mut header: Vec<String> = lv.inputs.iter().map(|i| format!("`{i}`")).collect();
@@ -59,7 +64,7 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
         .iter()
         .enumerate()
         .map(|(l, x)| {
-            let mut r: Vec<String> = x.values.iter().map(|v| num(*v)).collect();
+            let mut r: Vec<String> = x.values.iter().map(|v| level_value(*v)).collect();
             r.extend([x.n_runs.to_string(), x.n_ok.to_string(), interval(&x.mean), num(x.sd)]);
             if lv.has_wall_s {
                 r.push(num(x.wall_s));
@@ -141,7 +146,7 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
         }
     }
     for c in &lv.calibration {
-        let at = if c.fixed.is_empty() { String::new() } else { format!(" at {}", c.fixed.iter().map(|(n, v)| format!("{n} = {}", num(*v))).collect::<Vec<_>>().join(", ")) };
+        let at = if c.fixed.is_empty() { String::new() } else { format!(" at {}", c.fixed.iter().map(|(n, v)| format!("{n} = {}", level_value(*v))).collect::<Vec<_>>().join(", ")) };
         let text = match &c.result {
             None => format!("Calibration of `{}`{at}: fewer than two levels with ok runs.", c.input),
             Some(r) => {
@@ -184,7 +189,7 @@ pub fn figures(s: &Summary) -> Vec<Figure> {
     // One series per combination of the other swept inputs.
     let mut series: Vec<(String, Vec<Bar>)> = Vec::new();
     for l in &lv.levels {
-        let key = lv.inputs.iter().zip(&l.values).enumerate().filter(|(i, _)| *i != j).map(|(_, (n, v))| format!("{n} = {}", num(*v))).collect::<Vec<_>>().join(", ");
+        let key = lv.inputs.iter().zip(&l.values).enumerate().filter(|(i, _)| *i != j).map(|(_, (n, v))| format!("{n} = {}", level_value(*v))).collect::<Vec<_>>().join(", ");
         let bar = Bar { x: l.values[j], y: l.mean.value, lo: l.mean.lo, hi: l.mean.hi };
         match series.iter_mut().find(|(k, _)| *k == key) {
             Some((_, v)) => v.push(bar),
