@@ -65,7 +65,7 @@ pub struct Results {
 }
 
 impl Results {
-    /// The input input `j` copies in every run (a `same_as` input of the study), if any: it
+    /// The input that input `j` copies in every run (a `same_as` input of the study), if any: it
     /// moves with its source, so it is not analysed as an input of its own (a regression on both
     /// would be singular, and a level is its source's value).
     pub fn tied_to(&self, j: usize) -> Option<&str> {
