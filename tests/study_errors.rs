@@ -94,8 +94,8 @@ fn empty_truncation_is_refused() {
 fn a_tie_to_an_unknown_input_or_out_of_range_is_refused() {
     refused(
         "errors-tie-unknown",
-        &repose(r#"pw.rolling_friction = { dist = "same_as", input = "pp.rolling_fiction" }"#),
-        &["inputs.pw.rolling_friction.input", "\"pp.rolling_fiction\" is not an input of this study"],
+        &repose("pp.rolling_friction = 0.01\npw.rolling_friction = { dist = \"same_as\", input = \"pp.rolling_fiction\" }"),
+        &["inputs.pw.rolling_friction.input", "\"pp.rolling_fiction\" is not an input of this study", "did you mean pp.rolling_friction?"],
     );
     // A tie to a tie: its source must be fixed or drawn.
     refused(

@@ -161,13 +161,12 @@ impl Input {
         let field = format!("inputs.{name}.input");
         let Some(src) = inputs.iter().find(|i| i.name == source) else {
             let names: Vec<&str> = inputs.iter().map(|i| i.name.as_str()).collect();
-            return Err(InputError::new(
-                field,
-                format!(
-                    "{source:?} is not an input of this study that is fixed or drawn (same_as names one of: {})",
-                    names.join(", ")
-                ),
-            ));
+            let known = match crate::error::nearest(source, names.iter().copied()) {
+                _ if names.is_empty() => "the study has no fixed or drawn input to name".to_string(),
+                Some(n) => format!("did you mean {n}? same_as names one of: {}", names.join(", ")),
+                None => format!("same_as names one of: {}", names.join(", ")),
+            };
+            return Err(InputError::new(field, format!("{source:?} is not an input of this study that is fixed or drawn ({known})")));
         };
         let range = PhysicalRange::of(name);
         let (lo, hi) = src.marginal.support();
