@@ -162,7 +162,7 @@ impl Plan {
         }
 
         // Placements are keyed by sample, so the rows of one Saltelli sample (A, B, every AB)
-        // share theirs: their differences then carry no placement noise.
+        // share theirs: the settled pile then cancels from their differences (not the chaos after it).
         let n_samples = points.iter().map(|p| p.sample + 1).max().unwrap_or(0);
         let reps = study.design.replicates as usize;
         let by_sample = placements(n_samples as usize, reps, study.design.placement)?;

@@ -32,12 +32,12 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
     let level = format!("{:.0} %", 100.0 * s.options.confidence);
     let mut doc = vec![Block::Heading(2, format!("Levels of {}", lv.inputs.iter().map(|i| format!("`{i}`")).collect::<Vec<_>>().join(", ")))];
     doc.push(Block::Paragraph(format!(
-        "`{}` at each level of the sweep: its mean with a {level} bootstrap interval ({}), its sd, and the mean cost per run where the model reports it.",
+        "`{}` at each level of the sweep: its mean with a {level} bootstrap interval, its sd, and the mean cost per run where the model reports it. {}",
         lv.output,
         if lv.paired {
-            "placements are shared by the levels and resampled jointly, so a settled pile's own effect cancels from differences between levels (the discharge's chaos does not: docs/numerics.md)"
+            "Placements are shared by the levels and resampled jointly: a settled pile's own effect cancels from the differences between levels, the chaos of what follows it (docs/numerics.md) does not."
         } else {
-            "each level's runs resampled on their own"
+            "Each level's runs are resampled on their own."
         }
     )));
     let conv = lv.convergence.as_ref();
