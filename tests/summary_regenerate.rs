@@ -81,7 +81,7 @@ fn assert_same_numbers(a: &Path, b: &Path) {
 /// scene) and the reduced nested study (100 runs).
 #[test]
 fn the_committed_summaries_are_regenerated_from_their_rows() {
-    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "discharge-chaos-quick", "rolling-lipfree"] {
+    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "discharge-chaos-quick", "rolling-lipfree", "rolling-calibration"] {
         regenerates(folder);
     }
 }
