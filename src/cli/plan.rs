@@ -35,9 +35,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 dir.display()
             );
             for note in plan.inputs.iter().filter(|n| !n.dist.is_fixed()) {
+                // Six significant digits: fixed decimals print a sweep of 1e-7..1e-10 as zeros.
+                let sig = |v: f64| crate::summary::report::significant(v, 6);
                 println!(
-                    "  {:<28} mean {:<12.6} sd {:<12.6} planned [{:.6}, {:.6}]",
-                    note.name, note.mean, note.sd, note.planned_min, note.planned_max
+                    "  {:<28} mean {:<12} sd {:<12} planned [{}, {}]",
+                    note.name,
+                    sig(note.mean),
+                    sig(note.sd),
+                    sig(note.planned_min),
+                    sig(note.planned_max)
                 );
                 if let crate::study::inputs::Dist::SameAs { input } = &note.dist {
                     println!("  {:<28} (the value of {input} in every run)", "");

@@ -20,17 +20,25 @@ pub enum Block {
 
 /// A number for a table: four significant digits, `-` for a missing value.
 pub fn num(v: f64) -> String {
+    significant(v, 4)
+}
+
+/// `v` to `digits` significant digits (at least 1): plain between 1e-4 and 1e6, else with an
+/// exponent; `-` for a missing value.
+pub fn significant(v: f64, digits: usize) -> String {
     if !v.is_finite() {
         return "-".into();
     }
     if v == 0.0 {
         return "0".into();
     }
+    let digits = digits.max(1);
     let mag = v.abs().log10().floor() as i32;
     if !(-4..6).contains(&mag) {
-        return format!("{v:.3e}");
+        let decimals = digits - 1;
+        return format!("{v:.decimals$e}");
     }
-    let decimals = (3 - mag).max(0) as usize;
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
     format!("{v:.decimals$}")
 }
 
@@ -285,6 +293,15 @@ mod tests {
         assert_eq!(num(1234.4), "1234");
         assert_eq!(num(f64::NAN), "-");
         assert_eq!(num(2.5e-7), "2.500e-7");
+    }
+
+    #[test]
+    fn significant_digits_at_any_magnitude() {
+        assert_eq!(significant(2.575e-8, 6), "2.57500e-8");
+        assert_eq!(significant(555500000.0, 6), "5.55500e8");
+        assert_eq!(significant(31.0, 6), "31.0000");
+        assert_eq!(significant(-0.25, 2), "-0.25");
+        assert_eq!(significant(0.0, 6), "0");
     }
 
     #[test]
