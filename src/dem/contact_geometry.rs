@@ -87,22 +87,50 @@ impl AlignedFrame {
     }
 }
 
-/// [`wall_contact`] for a wall with an [`AlignedFrame`], bitwise the same contact: with
-/// `axes[k] = s_k e_a`, `axes[k].dot(d) = s_k d_a` and each component of
-/// `sum_k axes[k] diff_k` is one `s_k diff_k`, exactly (the other terms are zeros; only the
+/// What to do with a wall's contact function: given one monomorphised for the wall's geometry,
+/// so that the force loop over the wall's particles is compiled for it.
+pub trait WithContact {
+    type Output;
+    fn with(self, contact: impl Fn(Vec3, f64) -> Option<Contact>) -> Self::Output;
+}
+
+/// Calls `job` with `wall`'s contact function (the contact alone, as [`wall_contact`]). For a
+/// wall with an [`AlignedFrame`] it is the aligned one, compiled for the frame's axis
+/// permutation (one of six): box coordinate `k` is then a fixed component of `x - centre` and
+/// the normal's components fixed places, with no indexing by an axis known only at run time.
+pub fn with_wall_contact<J: WithContact>(wall: &Wall, job: J) -> J::Output {
+    let general = |x, r| wall_contact(wall, x, r).map(|c| c.0);
+    let Some(f) = AlignedFrame::of(wall) else { return job.with(general) };
+    let s = f.sign;
+    match f.axis {
+        [0, 1, 2] => job.with(move |x, r| aligned::<0, 1, 2>(wall, s, x, r).map(|c| c.0)),
+        [0, 2, 1] => job.with(move |x, r| aligned::<0, 2, 1>(wall, s, x, r).map(|c| c.0)),
+        [1, 0, 2] => job.with(move |x, r| aligned::<1, 0, 2>(wall, s, x, r).map(|c| c.0)),
+        [1, 2, 0] => job.with(move |x, r| aligned::<1, 2, 0>(wall, s, x, r).map(|c| c.0)),
+        [2, 0, 1] => job.with(move |x, r| aligned::<2, 0, 1>(wall, s, x, r).map(|c| c.0)),
+        [2, 1, 0] => job.with(move |x, r| aligned::<2, 1, 0>(wall, s, x, r).map(|c| c.0)),
+        // Orthonormal axes make a permutation; anything else takes the general path.
+        _ => job.with(general),
+    }
+}
+
+/// [`wall_contact`] for a wall whose box axis `k` is `sign[k]` times world axis `[A0, A1, A2][k]`,
+/// bitwise the same contact: `axes[k].dot(d) = sign_k d_a` and each component of
+/// `sum_k axes[k] diff_k` is one `sign_k diff_k`, exactly (the other terms are zeros; only the
 /// sign of a zero result could differ, and no force or state depends on it).
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-pub fn wall_contact_aligned(wall: &Wall, f: &AlignedFrame, x: Vec3, r: f64) -> Option<(Contact, Option<([f64; 3], [f64; 3])>)> {
+fn aligned<const A0: usize, const A1: usize, const A2: usize>(wall: &Wall, sign: [f64; 3], x: Vec3, r: f64) -> Option<(Contact, Option<([f64; 3], [f64; 3])>)> {
+    let axis = [A0, A1, A2];
     box_contact(
         wall,
         x,
         r,
-        |k, d| f.sign[k] * [d.x, d.y, d.z][f.axis[k]],
+        |k, d| sign[k] * d.get(axis[k]),
         |diff| {
             let mut n = [0.0; 3];
             for k in 0..3 {
-                n[f.axis[k]] = f.sign[k] * diff[k];
+                n[axis[k]] = sign[k] * diff[k];
             }
             Vec3::new(n[0], n[1], n[2])
         },
@@ -172,16 +200,32 @@ mod tests {
             Wall::rectangle(Vec3::new(0.0, 0.04, 0.0), Vec3::new(0.1, 0.0, 0.0), Vec3::new(0.0, 0.0, -0.2)).unwrap(),
             Wall::cuboid(Vec3::new(0.1, 0.0, 0.0), Vec3::new(0.0, 0.04, 0.0), Vec3::new(-0.005, 0.0, 0.0), Vec3::new(0.0, 0.0, 0.01)).unwrap(),
             Wall::plane(Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.0, 0.0, 1.0)).unwrap(),
+            Wall::rectangle(Vec3::new(0.0, 0.0, 0.05), Vec3::new(0.1, 0.0, 0.0), Vec3::new(0.0, 0.04, 0.0)).unwrap(),
+            Wall::rectangle(Vec3::new(0.0, 0.02, 0.0), Vec3::new(0.0, 0.0, 0.2), Vec3::new(0.1, 0.0, 0.0)).unwrap(),
+            Wall::cuboid(Vec3::new(0.05, 0.0, 0.0), Vec3::new(0.0, 0.0, 0.01), Vec3::new(0.0, 0.04, 0.0), Vec3::new(-0.005, 0.0, 0.0)).unwrap(),
         ];
+        // Every one of the six axis permutations is among them.
+        let mut perms: Vec<[usize; 3]> = walls.iter().map(|w| AlignedFrame::of(w).expect("an aligned wall").axis).collect();
+        perms.sort();
+        perms.dedup();
+        assert_eq!(perms.len(), 6, "{perms:?}");
+        /// The contact at one centre, through the function `with_wall_contact` picks.
+        struct At(Vec3, f64);
+        impl WithContact for At {
+            type Output = Option<Contact>;
+            fn with(self, contact: impl Fn(Vec3, f64) -> Option<Contact>) -> Option<Contact> {
+                contact(self.0, self.1)
+            }
+        }
         let mut compared = 0;
         for wall in &walls {
-            let f = AlignedFrame::of(wall).expect("an aligned wall");
+            assert!(AlignedFrame::of(wall).is_some(), "an aligned wall");
             for a in -6..=26 {
                 for b in -3..=11 {
                     for c in -4..=24 {
                         let x = Vec3::new(a as f64 * 0.0043, b as f64 * 0.0041, c as f64 * 0.0097);
-                        let general = wall_contact(wall, x, 0.005);
-                        assert_eq!(wall_contact_aligned(wall, &f, x, 0.005), general, "{x:?}");
+                        let general = wall_contact(wall, x, 0.005).map(|c| c.0);
+                        assert_eq!(with_wall_contact(wall, At(x, 0.005)), general, "{x:?}");
                         compared += general.is_some() as usize;
                     }
                 }

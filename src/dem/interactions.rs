@@ -5,7 +5,7 @@
 //! (`const ROLLING: bool`), chosen once per evaluation from the contact type's law: a type without
 //! it runs the loop that has no rolling code in it at all.
 
-use super::contact_geometry::{AlignedFrame, Contact, sphere_sphere, wall_contact, wall_contact_aligned};
+use super::contact_geometry::{Contact, WithContact, sphere_sphere, wall_contact, with_wall_contact};
 use super::contact_law::{LawCoefficients, evaluate, separate};
 use super::material::{MaterialTable, PairLaw, PairPhysics};
 use super::neighbour::NeighbourList;
@@ -191,17 +191,37 @@ pub(crate) fn wall_pairs(p: &mut Particles, nl: &mut NeighbourList, walls: &[Opt
     for (w, wall) in walls.iter().enumerate() {
         let Some(wall) = wall else { continue };
         // One loop per geometry, chosen once per wall (the repose box's walls are all aligned).
-        match (AlignedFrame::of(wall), mat.pw.rolls()) {
-            (Some(f), false) => wall_kernel::<false>(p, nl, w, wall, &mat.pw, dt, tally, |x, r| wall_contact_aligned(wall, &f, x, r).map(|c| c.0)),
-            (None, false) => wall_kernel::<false>(p, nl, w, wall, &mat.pw, dt, tally, |x, r| wall_contact(wall, x, r).map(|c| c.0)),
-            (Some(f), true) => wall_kernel::<true>(p, nl, w, wall, &mat.pw, dt, tally, |x, r| wall_contact_aligned(wall, &f, x, r).map(|c| c.0)),
-            (None, true) => wall_kernel::<true>(p, nl, w, wall, &mat.pw, dt, tally, |x, r| wall_contact(wall, x, r).map(|c| c.0)),
+        if mat.pw.rolls() {
+            with_wall_contact(wall, WallPass::<true> { p, nl, w, wall, law: &mat.pw, dt, tally });
+        } else {
+            with_wall_contact(wall, WallPass::<false> { p, nl, w, wall, law: &mat.pw, dt, tally });
         }
     }
 }
 
+/// One wall's force loop, waiting for the wall's contact function.
+struct WallPass<'a, const ROLLING: bool> {
+    p: &'a mut Particles,
+    nl: &'a mut NeighbourList,
+    w: usize,
+    wall: &'a Wall,
+    law: &'a PairLaw,
+    dt: f64,
+    tally: &'a mut ForceTally,
+}
+
+impl<const ROLLING: bool> WithContact for WallPass<'_, ROLLING> {
+    type Output = ();
+    fn with(self, contact: impl Fn(Vec3, f64) -> Option<Contact>) {
+        wall_kernel::<ROLLING>(self.p, self.nl, self.w, self.wall, self.law, self.dt, self.tally, contact);
+    }
+}
+
 /// One wall's listed particles through `contact` and the law (and, if `ROLLING`, the rolling
-/// resistance, with the springs in `nl.wall_roll`).
+/// resistance, with the springs in `nl.wall_roll`). Like the pair loop: every particle array a
+/// distinct slice of one length (one bounds check on `i` serves them all), the wall's entries
+/// zipped, and the sums kept in locals that continue the tally's in the same order (the same
+/// bits as adding to the tally entry by entry).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn wall_kernel<const ROLLING: bool>(
@@ -214,43 +234,61 @@ fn wall_kernel<const ROLLING: bool>(
     tally: &mut ForceTally,
     contact: impl Fn(Vec3, f64) -> Option<Contact>,
 ) {
+    let n = p.len();
+    let (position, velocity, velocity_predicted, angular_velocity) = (&p.position[..n], &p.velocity[..n], &p.velocity_predicted[..n], &p.angular_velocity[..n]);
+    let (radius, inv_radius, mass, inertia) = (&p.radius[..n], &p.inv_radius[..n], &p.mass[..n], &p.inertia[..n]);
+    let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
+    let entries = nl.wall_start[w] as usize..nl.wall_start[w + 1] as usize;
+    let particles = &nl.wall_particle[entries.clone()];
+    let phys = &nl.wall_phys[entries.clone()];
+    let hist = &mut nl.wall_hist[entries.clone()];
+    let roll: &mut [Vec3] = if ROLLING { &mut nl.wall_roll[entries] } else { &mut [] };
+    let rolling = |kn: f64, i: usize| rolling_resistance::pw_coefficients(law.mu_r, law.eta_r, kn, radius[i], mass[i], inertia[i]);
     let vw = wall.velocity;
-    for k in nl.wall_start[w] as usize..nl.wall_start[w + 1] as usize {
-        let i = nl.wall_particle[k] as usize;
-        let ri = p.radius[i];
-        let state = &mut nl.wall_hist[k];
-        let Some(c) = contact(p.position[i], ri) else {
+    let mut normal_dissipation = tally.normal_dissipation;
+    let mut friction_dissipation = tally.friction_dissipation;
+    let mut rolling_dissipation = tally.rolling_dissipation;
+    let mut wall_work = tally.wall_work;
+    let mut max_ratio = tally.max_overlap_ratio;
+    for (k, ((&i, phys), state)) in particles.iter().zip(phys).zip(hist.iter_mut()).enumerate() {
+        let i = i as usize;
+        let ri = radius[i];
+        let Some(c) = contact(position[i], ri) else {
             if state.touching {
-                tally.friction_dissipation += separate(law.r_k * nl.wall_phys[k].kn, state);
+                friction_dissipation += separate(law.r_k * phys.kn, state);
                 if ROLLING {
-                    let kr = wall_rolling(law, nl.wall_phys[k].kn, p, i).kr;
-                    tally.rolling_dissipation += rolling_resistance::separate(kr, &mut nl.wall_roll[k]);
+                    rolling_dissipation += rolling_resistance::separate(rolling(phys.kn, i).kr, &mut roll[k]);
                 }
             }
             continue;
         };
         let (nrm, s) = (c.normal, c.overlap);
         let a = nrm * (ri - s);
-        let vc = p.velocity[i] + p.angular_velocity[i].cross(a) - vw;
-        let approach = (p.velocity_predicted[i] - vw).dot(nrm);
-        let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, nl.wall_phys[k]), state);
-        tally.normal_dissipation += out.normal_dissipation;
-        tally.friction_dissipation += out.friction_dissipation;
-        tally.wall_work += out.force.dot(vw) * dt;
-        tally.max_overlap_ratio = tally.max_overlap_ratio.max(s * p.inv_radius[i]);
+        let wi = angular_velocity[i];
+        let vc = velocity[i] + wi.cross(a) - vw;
+        let approach = (velocity_predicted[i] - vw).dot(nrm);
+        let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, *phys), state);
+        normal_dissipation += out.normal_dissipation;
+        friction_dissipation += out.friction_dissipation;
+        wall_work += out.force.dot(vw) * dt;
+        max_ratio = max_ratio.max(s * inv_radius[i]);
         if out.onset_impulse != Vec3::ZERO {
             tally.impulses.push((i as u32, out.onset_impulse));
         }
-        p.force[i] += out.force;
-        p.torque[i] += a.cross(out.force);
+        force[i] += out.force;
+        torque[i] += a.cross(out.force);
         if ROLLING {
             // A wall does not rotate: the relative rotation is the particle's own.
-            let c = wall_rolling(law, nl.wall_phys[k].kn, p, i);
-            let r = rolling_resistance::evaluate(nrm, p.angular_velocity[i], out.normal_force, dt, &c, &mut nl.wall_roll[k]);
-            p.torque[i] += r.torque;
-            tally.rolling_dissipation += r.dissipation;
+            let r = rolling_resistance::evaluate(nrm, wi, out.normal_force, dt, &rolling(phys.kn, i), &mut roll[k]);
+            torque[i] += r.torque;
+            rolling_dissipation += r.dissipation;
         }
     }
+    tally.normal_dissipation = normal_dissipation;
+    tally.friction_dissipation = friction_dissipation;
+    tally.rolling_dissipation = rolling_dissipation;
+    tally.wall_work = wall_work;
+    tally.max_overlap_ratio = max_ratio;
 }
 
 /// The rolling constants of particle `i` against a wall with normal stiffness `kn`.
