@@ -97,6 +97,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             BenchSpec { particles: 20_000, settle_steps: 2000, measure_steps: 500 },
         ]
     };
+    let isa = if crate::dem::isa::uses_avx2() { "avx2" } else { "baseline" };
+    if !args.json {
+        println!("engine loops: {isa} (UQ_ISA=baseline forces the baseline copy; the numbers are the same)");
+    }
     let mut rows = Vec::new();
     for spec in specs {
         let report: BenchReport = run_bench(spec, &crate::cpu_time::thread_s).map_err(|e| anyhow::anyhow!("benchmark pile of {}: {e}", spec.particles))?;
@@ -131,7 +135,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 println!("         {:<10} {:>8.3} s {:>5.1} %", s.stage, s.seconds, 100.0 * s.seconds / total);
             }
         }
-        rows.push(serde_json::json!({ "report": report, "peak_rss_bytes": peak }));
+        rows.push(serde_json::json!({ "report": report, "peak_rss_bytes": peak, "isa": isa }));
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);

@@ -54,6 +54,16 @@ pub fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     let cli = Cli::parse();
+    // `UQ_ISA=baseline` runs the engine's baseline copy on an AVX2 machine (the same numbers:
+    // for checking that, and for measuring the difference; docs/performance.md).
+    match std::env::var("UQ_ISA").as_deref() {
+        Err(_) | Ok("auto") => {}
+        Ok("baseline") => crate::dem::isa::force_baseline(true),
+        Ok(other) => {
+            eprintln!("error: environment variable UQ_ISA: {other:?} is not one of \"auto\" (the default), \"baseline\"");
+            return ExitCode::from(2);
+        }
+    }
     let result = match cli.command {
         Command::Verify(a) => verify::run(a),
         Command::Bench(a) => bench::run(a),

@@ -7,6 +7,7 @@
 //! `v(t+dt/2) + a(t) dt/2` for the normal dashpot: with the half-step velocity alone (as LAMMPS
 //! does) the dashpot's error is first order in `dt`; with the prediction it is second order.
 
+use super::isa;
 use super::particles::Particles;
 use super::vec3::Vec3;
 
@@ -14,9 +15,16 @@ use super::vec3::Vec3;
 /// and the predicted end-of-step velocity `v + (F/m + g) dt/2` (the forces still hold the last
 /// evaluation). Returns the largest squared displacement from `reference` (the positions at the
 /// last neighbour-list build) and the total momentum `sum m v` used (for the work of gravity).
-#[inline]
-#[allow(clippy::needless_range_loop)] // one index over several arrays (SoA)
 pub fn kick_drift(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> (f64, Vec3) {
+    isa::run(
+        #[inline(always)]
+        || kick_drift_loop(p, gravity, dt, reference),
+    )
+}
+
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // one index over several arrays (SoA)
+fn kick_drift_loop(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> (f64, Vec3) {
     let half_dt = 0.5 * dt;
     let mut max_d2 = 0.0f64;
     let mut momentum = Vec3::ZERO;
@@ -40,9 +48,16 @@ pub fn kick_drift(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3])
 
 /// The closing kick of a step: `v += (F/m + g) dt/2`, `w += T/I dt/2` with the new forces;
 /// returns the translational and rotational kinetic energy after it.
-#[inline]
-#[allow(clippy::needless_range_loop)]
 pub fn closing_half_kick(p: &mut Particles, gravity: Vec3, half_dt: f64) -> (f64, f64) {
+    isa::run(
+        #[inline(always)]
+        || closing_half_kick_loop(p, gravity, half_dt),
+    )
+}
+
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn closing_half_kick_loop(p: &mut Particles, gravity: Vec3, half_dt: f64) -> (f64, f64) {
     let mut ke_t = 0.0;
     let mut ke_r = 0.0;
     let n = p.len();

@@ -7,6 +7,7 @@
 
 use super::contact_geometry::{Contact, WithContact, sphere_sphere, wall_contact, with_wall_contact};
 use super::contact_law::{LawCoefficients, evaluate, separate};
+use super::isa;
 use super::material::{MaterialTable, PairLaw, PairPhysics};
 use super::neighbour::NeighbourList;
 use super::particles::Particles;
@@ -52,7 +53,10 @@ pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &Ma
     if mat.pp.rolls() {
         particle_pairs_rolling(p, nl, mat, dt, tally);
     } else {
-        particle_pairs_with::<false>(p, nl, mat, dt, tally);
+        isa::run(
+            #[inline(always)]
+            || particle_pairs_with::<false>(p, nl, mat, dt, tally),
+        );
     }
 }
 
@@ -60,7 +64,10 @@ pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &Ma
 /// as if it were the only loop (inlined side by side, it cost 0.56 % more instructions).
 #[inline(never)]
 fn particle_pairs_rolling(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
-    particle_pairs_with::<true>(p, nl, mat, dt, tally);
+    isa::run(
+        #[inline(always)]
+        || particle_pairs_with::<true>(p, nl, mat, dt, tally),
+    );
 }
 
 #[inline(always)]
@@ -213,7 +220,10 @@ struct WallPass<'a, const ROLLING: bool> {
 impl<const ROLLING: bool> WithContact for WallPass<'_, ROLLING> {
     type Output = ();
     fn with(self, contact: impl Fn(Vec3, f64) -> Option<Contact>) {
-        wall_kernel::<ROLLING>(self.p, self.nl, self.w, self.wall, self.law, self.dt, self.tally, contact);
+        isa::run(
+            #[inline(always)]
+            || wall_kernel::<ROLLING>(self.p, self.nl, self.w, self.wall, self.law, self.dt, self.tally, contact),
+        );
     }
 }
 

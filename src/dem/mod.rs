@@ -8,7 +8,8 @@
 //!   [`rolling_resistance`] (the optional rolling torque);
 //! - search: [`neighbour`] (cell grid + Verlet half list with skin, history beside the pairs);
 //! - the step: [`integrator`] (velocity Verlet), [`timestep`] (collision time, critical step),
-//!   [`guards`] (stability), [`counters`] (per-stage timers), [`world`] (the ordered stages).
+//!   [`guards`] (stability), [`counters`] (per-stage timers), [`world`] (the ordered stages);
+//! - [`isa`]: the hot loops compiled for the baseline and for AVX2, chosen at run time.
 //!
 //! Start at [`World::new`] with a [`WorldConfig`] and a slice of [`ParticleSpec`].
 
@@ -23,6 +24,7 @@ pub mod counters;
 pub mod guards;
 pub mod integrator;
 mod interactions;
+pub mod isa;
 pub mod material;
 pub mod neighbour;
 pub mod particles;
