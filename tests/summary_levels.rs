@@ -118,6 +118,30 @@ fn shared_placements_pair_the_levels_and_nested_ones_carry_the_noise() {
 }
 
 #[test]
+fn a_sweep_too_noisy_for_its_tolerance_says_how_many_runs_would_do() {
+    // No bias at all (c = 0), sd 1, 12 nested placements a level, tolerance 0.1: the difference of
+    // two means has sd sqrt(2/12), its 95 % interval a half width of 1.96 sqrt(2/12) = 0.80, so no
+    // level but the reference qualifies, and normal theory's runs for a half width of 0.1 are
+    // 2 (1.96 / 0.1)^2 = 768 a level. The bootstrap half width scatters by ~20 % at n = 12, its
+    // square by ~40 %: allow 0.5 to 2 times.
+    let inputs = "y0 = 0.0\nc = 0.0\np = 1.0\nsigma = 1.0";
+    let conv = "[levels]\ncost = \"cpu_s\"\n[levels.convergence]\nreference = 1.0\ntolerance = 0.1\n";
+    let (dir, v) = study("unresolved", &grid("unresolved", "[1.0, 2.0, 4.0]", 12, "nested", inputs, conv));
+    let c = &v["levels"]["convergence"];
+    assert_eq!(c["recommended"].as_str(), Some("h = 1"), "{c}");
+    let needed = f(&c["resolution"]["runs_needed"]);
+    assert!((384.0..1536.0).contains(&needed), "{needed} runs a level, theory 768");
+    let half = f(&c["resolution"]["half_width"]);
+    assert!((needed - 12.0 * (half / 0.1).powi(2)).abs() <= 1.0, "{needed} vs half width {half}");
+    let report = std::fs::read_to_string(dir.join("summary/report.md")).unwrap();
+    assert!(report.contains("The sweep cannot resolve a bias that small"), "{report}");
+    // With a tolerance the intervals can meet (10 here), a level qualifies and nothing is said.
+    let loose = conv.replace("tolerance = 0.1", "tolerance = 10.0");
+    let (_, v) = study("resolved", &grid("resolved", "[1.0, 2.0, 4.0]", 12, "nested", inputs, &loose));
+    assert!(v["levels"]["convergence"]["resolution"].is_null(), "{}", v["levels"]["convergence"]);
+}
+
+#[test]
 fn calibration_finds_the_known_inverse_and_says_when_the_target_is_outside() {
     // y = 40 + 2 h: the mean reaches 40.9 at h = 0.45 (PCHIP reproduces a line). Means of 20 runs
     // with sigma 0.2 carry se 0.045; near h = 0.45 the crossing's se is about

@@ -81,9 +81,38 @@ pub struct Convergence {
     /// Levels whose |bias| bound is below the tolerance.
     pub qualifying: Vec<usize>,
     pub recommended: Option<usize>,
+    /// When no level but the reference qualifies, and the intervals are wider than the tolerance:
+    /// how far the sweep is from resolving a bias of that size.
+    pub resolution: Option<Resolution>,
     pub series: Option<Series>,
     /// Why there is no GCI, or what limits it.
     pub series_note: Option<String>,
+}
+
+/// The sweep's resolving power against its tolerance, from its narrowest bias interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resolution {
+    /// The non-reference level with the narrowest bias interval.
+    pub level: usize,
+    /// Half the width of that interval.
+    pub half_width: f64,
+    /// Ok runs per level for that half width to shrink to the tolerance: interval widths fall as
+    /// `1/sqrt(runs)`, so `n_ok (half_width / tolerance)^2`.
+    pub runs_needed: f64,
+}
+
+/// The [`Resolution`] of a sweep whose levels other than the reference all miss `tolerance`
+/// (`None` if one qualifies, or if the narrowest interval is already within the tolerance: then
+/// a bias, not noise, keeps the levels out).
+fn resolution(levels: &[Level], reference: usize, qualifying: &[usize], tolerance: f64) -> Option<Resolution> {
+    if qualifying.iter().any(|&l| l != reference) {
+        return None;
+    }
+    let (level, half_width) = (0..levels.len())
+        .filter(|&l| l != reference && levels[l].bias.lo.is_finite() && levels[l].bias.hi.is_finite())
+        .map(|l| (l, 0.5 * (levels[l].bias.hi - levels[l].bias.lo)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    (half_width > tolerance).then(|| Resolution { level, half_width, runs_needed: (levels[level].n_ok as f64 * (half_width / tolerance).powi(2)).ceil() })
 }
 
 /// The calibration along one input, at fixed values of the other swept inputs.
@@ -295,8 +324,9 @@ pub fn analyse(
         } else {
             None
         };
+        let resolution = tolerance.and_then(|t| resolution(&levels, reference, &qualifying, t));
         let (series, series_note) = series(&out.inputs, &levels, reference, c.refine.as_deref(), c.spacing, &reps, options);
-        out.convergence = Some(Convergence { reference, tolerance, tolerance_source, qualifying, recommended, series, series_note });
+        out.convergence = Some(Convergence { reference, tolerance, tolerance_source, qualifying, recommended, resolution, series, series_note });
     }
     if let Some(c) = &spec.calibration {
         let input = match (&c.input, out.inputs.len()) {

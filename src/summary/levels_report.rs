@@ -105,8 +105,18 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
                 c.qualifying.iter().map(|&l| lv.label(l)).collect::<Vec<_>>().join("; ")
             ),
         };
+        let resolution = c.resolution.as_ref().map_or(String::new(), |r| {
+            format!(
+                " The sweep cannot resolve a bias that small: its narrowest bias interval ({}, {} ok runs) spans +/-{}, {} times the tolerance. Intervals narrow as 1/sqrt(runs), so telling a bias of {tol} from none needs about {} ok runs a level.",
+                lv.label(r.level),
+                lv.levels[r.level].n_ok,
+                num(r.half_width),
+                num(r.half_width / c.tolerance.unwrap_or(f64::NAN)),
+                r.runs_needed
+            )
+        });
         doc.push(Block::Paragraph(format!(
-            "Bias: each level's mean minus the reference level's ({}), with the {level} bootstrap interval of the difference (none when either level has fewer than two ok runs: such a level cannot qualify). The |bias| bound is the larger end of that interval in absolute value; the tolerance is {tol}, {}. {recommendation}",
+            "Bias: each level's mean minus the reference level's ({}), with the {level} bootstrap interval of the difference (none when either level has fewer than two ok runs: such a level cannot qualify). The |bias| bound is the larger end of that interval in absolute value; the tolerance is {tol}, {}. {recommendation}{resolution}",
             lv.label(c.reference),
             c.tolerance_source
         )));
@@ -359,6 +369,7 @@ pub fn headline(s: &Summary) -> Value {
             "reference": lv.label(c.reference), "tolerance": c.tolerance, "tolerance_source": c.tolerance_source,
             "below_tolerance": c.qualifying.iter().map(|&l| lv.label(l)).collect::<Vec<_>>(),
             "recommended": c.recommended.map(|l| lv.label(l)), "series": series, "series_note": c.series_note,
+            "resolution": c.resolution.as_ref().map(|r| json!({ "level": lv.label(r.level), "half_width": r.half_width, "runs_needed": r.runs_needed })),
         })
     });
     let calibration: Vec<Value> = lv
