@@ -234,8 +234,14 @@ impl<'a> Pool<'a> {
         Some(runs)
     }
 
+    /// Runs a held chunk's runs. The chunk leaves `held` early if [`Pool::flush`] finds its claim
+    /// taken over (this process was stopped or starved past `--stale-after`): its new owner
+    /// records it, so the rest of it is skipped and nothing of it is settled here.
     fn work_on(&self, first: u64, runs: Vec<(usize, bool)>) {
         for (i, reserved) in runs {
+            if !self.held.lock().unwrap().contains_key(&first) {
+                return;
+            }
             if !reserved || self.cancel.load(Ordering::Relaxed) || self.failed_flag.load(Ordering::Relaxed) {
                 self.give_up_one(first);
                 continue;
@@ -247,9 +253,10 @@ impl<'a> Pool<'a> {
         }
         let settle = {
             let mut held = self.held.lock().unwrap();
-            let c = held.get_mut(&first).expect("held until settled");
-            c.open = false;
-            c.outstanding == 0
+            held.get_mut(&first).is_some_and(|c| {
+                c.open = false;
+                c.outstanding == 0
+            })
         };
         if settle {
             self.settle(first);
@@ -257,10 +264,10 @@ impl<'a> Pool<'a> {
     }
 
     fn give_up_one(&self, first: u64) {
-        let mut held = self.held.lock().unwrap();
-        let c = held.get_mut(&first).expect("held until settled");
-        c.outstanding -= 1;
-        c.abandoned = true;
+        if let Some(c) = self.held.lock().unwrap().get_mut(&first) {
+            c.outstanding -= 1;
+            c.abandoned = true;
+        }
     }
 
     /// Marks a fully written chunk `done` (or `released` if it gave runs up) and forgets it.
