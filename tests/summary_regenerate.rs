@@ -77,11 +77,12 @@ fn assert_same_numbers(a: &Path, b: &Path) {
     assert_eq!(json(&a.join("summary.json")), json(&b.join("summary.json")), "summary.json");
 }
 
-/// The three committed folders: the placement and parameter studies (50 runs each, the default
-/// scene) and the reduced nested study (100 runs).
+/// The committed folders (results/README.md): table 2's placement and parameter studies (50 runs
+/// each, the default scene) and reduced nested study (100 runs), the chaos split, the rolling
+/// studies and the reduced-scene numerics sweeps.
 #[test]
 fn the_committed_summaries_are_regenerated_from_their_rows() {
-    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "discharge-chaos-quick", "rolling-lipfree", "rolling-calibration"] {
+    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "discharge-chaos-quick", "rolling-lipfree", "rolling-calibration", "numerics-dt-reduced", "numerics-stiffness-reduced", "numerics-rest-reduced"] {
         regenerates(folder);
     }
 }
