@@ -1,6 +1,7 @@
 //! Contact geometry (Yade's "geometry" functor): shape pair -> normal, overlap, lever arms.
 //! The normal always points from the particle towards the other body.
 
+use super::lanes::{Lanes, Vec3s, select3};
 use super::vec3::Vec3;
 use super::walls::Wall;
 
@@ -33,10 +34,17 @@ pub fn sphere_sphere(d: Vec3, d2: f64, cut: f64) -> Option<Contact> {
     if d2 > cut * cut {
         return None;
     }
+    let (normal, overlap) = touching_spheres(Vec3s::splat(d), Lanes([d2]), Lanes([cut]));
+    Some(Contact { normal: normal.get(0), overlap: overlap.0[0] })
+}
+
+/// [`sphere_sphere`]'s normal and overlap for `L` pairs known to touch (`d2 <= cut^2`), lane by lane.
+#[inline(always)]
+pub fn touching_spheres<const L: usize>(d: Vec3s<L>, d2: Lanes<L>, cut: Lanes<L>) -> (Vec3s<L>, Lanes<L>) {
     let dist = d2.sqrt();
     // Coincident centres have no direction; pick one (the overlap guard reports the state anyway).
-    let normal = if dist > 0.0 { d * (1.0 / dist) } else { Vec3::new(0.0, 0.0, 1.0) };
-    Some(Contact { normal, overlap: cut - dist })
+    let normal = select3(dist.gt(Lanes::splat(0.0)), d.scale(Lanes::splat(1.0) / dist), Vec3s::splat(Vec3::new(0.0, 0.0, 1.0)));
+    (normal, cut - dist)
 }
 
 /// Sphere at `x` (radius `r`) against a wall's solid box, with the feature it touches.

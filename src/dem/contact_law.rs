@@ -19,6 +19,7 @@
 //! collision's restitution error is second order in `dt` whatever its phase.
 
 use super::contact_history::TangentialState;
+use super::lanes::{Lanes, Mask, Vec3s, and, any, lane, mask, not, select, select3};
 use super::vec3::Vec3;
 
 /// The constants of one contact at one step.
@@ -53,75 +54,148 @@ pub struct LawOutput {
 /// the step's relative displacement); `approach`: the rate of overlap the dashpot sees (predicted
 /// end-of-step velocities, see [`super::integrator`]); `dt`: the spring increment's time step
 /// (0 for a pure evaluation that leaves the history as it is).
+/// The one-lane case of [`evaluate_lanes`], the law itself.
 #[inline(always)]
 pub fn evaluate(n: Vec3, s: f64, vc: Vec3, approach: f64, dt: f64, c: &LawCoefficients, state: &mut TangentialState) -> LawOutput {
+    let c1 = LawLanes { kn: Lanes([c.kn]), cn: Lanes([c.cn]), ks: Lanes([c.ks]), mu_s: Lanes([c.mu_s]), mu_d: Lanes([c.mu_d]) };
+    let mut st = SpringLanes { spring: Vec3s::splat(state.spring), sliding: [-(state.sliding as i64)], touching: [-(state.touching as i64)] };
+    let out = evaluate_lanes(Vec3s::splat(n), Lanes([s]), Vec3s::splat(vc), Lanes([approach]), dt, &c1, &mut st);
+    *state = st.get(0);
+    let onset = out.onset.0[0];
+    LawOutput {
+        force: out.force.get(0),
+        normal_force: out.normal_force.0[0],
+        normal_dissipation: out.normal_dissipation.0[0],
+        friction_dissipation: out.friction_dissipation.0[0],
+        onset_impulse: if onset != 0.0 { n * onset } else { Vec3::ZERO },
+    }
+}
+
+/// The constants of `L` contacts, one per lane.
+#[derive(Clone, Copy, Debug)]
+pub struct LawLanes<const L: usize> {
+    pub kn: Lanes<L>,
+    pub cn: Lanes<L>,
+    pub ks: Lanes<L>,
+    pub mu_s: Lanes<L>,
+    pub mu_d: Lanes<L>,
+}
+
+/// The tangential states of `L` contacts.
+#[derive(Clone, Copy, Debug)]
+pub struct SpringLanes<const L: usize> {
+    pub spring: Vec3s<L>,
+    pub sliding: Mask<L>,
+    pub touching: Mask<L>,
+}
+
+impl<const L: usize> SpringLanes<L> {
+    #[inline(always)]
+    pub fn from_fn(f: impl Fn(usize) -> TangentialState) -> Self {
+        let mut st = SpringLanes { spring: Vec3s::splat(Vec3::ZERO), sliding: mask(false), touching: mask(false) };
+        for l in 0..L {
+            let t = f(l);
+            st.spring.set(l, t.spring);
+            (st.sliding[l], st.touching[l]) = (-(t.sliding as i64), -(t.touching as i64));
+        }
+        st
+    }
+    #[inline(always)]
+    pub fn get(&self, l: usize) -> TangentialState {
+        TangentialState { spring: self.spring.get(l), sliding: lane(&self.sliding, l), touching: lane(&self.touching, l) }
+    }
+}
+
+/// What [`evaluate_lanes`] returns per lane (the fields of [`LawOutput`]); the onset impulse
+/// is `n * onset` (`onset` is 0 for a contact that already touched).
+#[derive(Clone, Copy, Debug)]
+pub struct OutputLanes<const L: usize> {
+    pub force: Vec3s<L>,
+    pub normal_force: Lanes<L>,
+    pub normal_dissipation: Lanes<L>,
+    pub friction_dissipation: Lanes<L>,
+    pub onset: Lanes<L>,
+}
+
+/// The law for `L` touching contacts at once, lane by lane (arguments as in [`evaluate`]).
+/// Every branch of the law is a [`select`] of both arms (an arm no lane takes is skipped), so
+/// each lane's result is bitwise the one-contact law's.
+#[inline(always)]
+pub fn evaluate_lanes<const L: usize>(
+    n: Vec3s<L>,
+    s: Lanes<L>,
+    vc: Vec3s<L>,
+    approach: Lanes<L>,
+    dt: f64,
+    c: &LawLanes<L>,
+    state: &mut SpringLanes<L>,
+) -> OutputLanes<L> {
+    let (zero, half, one, dtl) = (Lanes::splat(0.0), Lanes::splat(0.5), Lanes::splat(1.0), Lanes::splat(dt));
     let sdot = vc.dot(n);
     let elastic = c.kn * s;
-    let fn_ = (elastic + c.cn * approach).max(0.0);
+    let fn_ = (elastic + c.cn * approach).max(zero);
     // Fraction of the step the bodies touched (1 for a contact that already touched).
     // Only a contact born approaching has an onset within the step (a sphere sliding into an
     // edge may touch while not approaching: nothing to correct there).
-    let born = !state.touching && dt > 0.0 && sdot > 0.0;
-    let phi = if born { (s / (sdot * dt)).min(1.0) } else { 1.0 };
+    let born = if dt > 0.0 { and(not(state.touching), sdot.gt(zero)) } else { mask(false) };
+    let phi = if any(born) { select(born, (s / (sdot * dtl)).min(one), one) } else { one };
     // Net impulse of the step stays `phi dt F_damp + dt/2 F_elastic >= 0`: never a pull.
-    let onset_impulse = if born { n * (-(phi - 0.5) * dt * (fn_ - elastic).max(0.0)) } else { Vec3::ZERO };
+    let onset = select(born, -(phi - half) * dtl * (fn_ - elastic).max(zero), zero);
 
     // Work of the dashpot over the step, by the midpoint rule: the normal force evaluated at the
     // step's middle (overlap `s - sdot dt/2`, rate `sdot`, the half-step rate) times the overlap
     // change (over the part `phi` of the step the bodies touched). With the clamp, spring energy released without pushing counts as dissipated too.
-    let s_mid = s - 0.5 * sdot * dt * phi;
+    let s_mid = s - half * sdot * dtl * phi;
     let elastic_mid = c.kn * s_mid;
-    let fn_mid = (elastic_mid + c.cn * sdot).max(0.0);
-    let normal_dissipation = (fn_mid - elastic_mid) * sdot * dt * phi;
+    let fn_mid = (elastic_mid + c.cn * sdot).max(zero);
+    let normal_dissipation = (fn_mid - elastic_mid) * sdot * dtl * phi;
 
-    let mut fs = if state.touching {
-        let mut fs = state.spring;
-        let fsn = fs.dot(n);
-        if fsn != 0.0 {
-            let before = fs.norm2();
-            fs -= n * fsn;
-            // Length kept: scale by 1/sqrt(1 - x), x = fsn^2/|F_s|^2. The normal turns little in
-            // a step: below x = 2^-53 the factor is 1 to the last bit (no division at all, the
-            // usual case in a resting pile); below 1e-5 the series 1 + x/2 + 3x^2/8 is exact to
-            // the last bit and spares a square root.
-            let fsn2 = fsn * fsn;
-            if fsn2 >= f64::EPSILON * 0.5 * before {
-                let x = fsn2 / before;
-                if x < 1e-5 {
-                    fs *= 1.0 + x * (0.5 + 0.375 * x);
-                } else if x < 1.0 {
-                    fs *= 1.0 / (1.0 - x).sqrt();
-                }
-            }
+    // The stored spring turned into the current tangent plane (a new contact starts at zero).
+    let touching = state.touching;
+    let mut fs = select3(touching, state.spring, Vec3s::splat(Vec3::ZERO));
+    let fsn = fs.dot(n);
+    let turns = and(touching, fsn.ne(zero));
+    if any(turns) {
+        let before = fs.norm2();
+        let turned = fs - n.scale(fsn);
+        // Length kept: scale by 1/sqrt(1 - x), x = fsn^2/|F_s|^2. The normal turns little in
+        // a step: below x = 2^-53 the factor is 1 to the last bit (no scaling at all, the
+        // usual case in a resting pile); below 1e-5 the series 1 + x/2 + 3x^2/8 is exact to
+        // the last bit and spares a square root; at x >= 1 nothing is left to scale.
+        let fsn2 = fsn * fsn;
+        let large = and(turns, fsn2.ge(Lanes::splat(f64::EPSILON * 0.5) * before));
+        fs = select3(turns, turned, fs);
+        if any(large) {
+            let x = fsn2 / before;
+            let factor = select(x.lt(Lanes::splat(1e-5)), one + x * (half + Lanes::splat(0.375) * x), one / (one - x).sqrt());
+            fs = select3(and(large, x.lt(one)), turned.scale(factor), fs);
         }
-        fs
-    } else {
-        state.touching = true;
-        state.sliding = false;
-        Vec3::ZERO
-    };
-    let vt = vc - n * sdot;
+    }
+    // A new contact sticks.
+    let was_sliding = and(state.sliding, touching);
+    let vt = vc - n.scale(sdot);
     let stored = fs;
-    let ds = vt * (dt * phi);
-    fs -= ds * c.ks;
+    let ds = vt.scale(dtl * phi);
+    fs = fs - ds.scale(c.ks);
 
     let f2 = fs.norm2();
-    let cap = if state.sliding { c.mu_d * fn_ } else { c.mu_s * fn_ };
-    let mut friction_dissipation = 0.0;
-    if dt == 0.0 {
-        // A pure evaluation (after particles or walls changed) keeps the stick/slide state.
-    } else if f2 > cap * cap {
+    let cap = select(was_sliding, c.mu_d * fn_, c.mu_s * fn_);
+    // A pure evaluation (dt = 0, after particles or walls changed) keeps the stick/slide state.
+    let slides = if dt == 0.0 { mask(false) } else { f2.gt(cap * cap) };
+    let mut friction_dissipation = zero;
+    if any(slides) {
         let fd = c.mu_d * fn_;
-        fs *= fd / f2.sqrt();
-        state.sliding = true;
+        let slid = fs.scale(fd / f2.sqrt());
         // Work done on the spring over the step (trapezoid in its force) minus what it stores
         // more: zero while sticking (exactly), the Coulomb work `mu_d F_n |ds|` while sliding.
-        friction_dissipation = (stored.norm2() - fs.norm2()) / (2.0 * c.ks) - 0.5 * (stored + fs).dot(ds);
-    } else {
-        state.sliding = false;
+        let work = (stored.norm2() - slid.norm2()) / (Lanes::splat(2.0) * c.ks) - half * (stored + slid).dot(ds);
+        friction_dissipation = select(slides, work, zero);
+        fs = select3(slides, slid, fs);
     }
+    state.sliding = if dt == 0.0 { was_sliding } else { slides };
+    state.touching = mask(true);
     state.spring = fs;
-    LawOutput { force: fs - n * fn_, normal_force: fn_, normal_dissipation, friction_dissipation, onset_impulse }
+    OutputLanes { force: fs - n.scale(fn_), normal_force: fn_, normal_dissipation, friction_dissipation, onset }
 }
 
 /// Ends a contact whose bodies separated: the spring is forgotten; returns its energy [J].

@@ -5,8 +5,9 @@
 //! (`const ROLLING: bool`), chosen once per evaluation from the contact type's law: a type without
 //! it runs the loop that has no rolling code in it at all.
 
-use super::contact_geometry::{Contact, WithContact, sphere_sphere, wall_contact, with_wall_contact};
-use super::contact_law::{LawCoefficients, evaluate, separate};
+use super::contact_geometry::{Contact, WithContact, sphere_sphere, touching_spheres, wall_contact, with_wall_contact};
+use super::contact_law::{LawLanes, SpringLanes, evaluate_lanes, separate};
+use super::lanes::{Lanes, Vec3s, WIDTH};
 use super::isa;
 use super::material::{MaterialTable, PairLaw, PairPhysics};
 use super::neighbour::NeighbourList;
@@ -27,6 +28,8 @@ pub(crate) struct ForceTally {
     pub wall_work: f64,
     /// Largest overlap / radius of the smaller body.
     pub max_overlap_ratio: f64,
+    /// The force loops' scratch, kept from step to step (created on first use).
+    found: Option<Box<Found>>,
 }
 
 impl ForceTally {
@@ -38,11 +41,6 @@ impl ForceTally {
         self.wall_work = 0.0;
         self.max_overlap_ratio = 0.0;
     }
-}
-
-#[inline(always)]
-fn coefficients(law: &PairLaw, phys: PairPhysics) -> LawCoefficients {
-    LawCoefficients { kn: phys.kn, cn: phys.cn, ks: law.r_k * phys.kn, mu_s: law.mu_s, mu_d: law.mu_d }
 }
 
 /// Particle-particle forces (overwrites `force` and `torque`). `dt` is the spring increment's
@@ -110,6 +108,207 @@ struct PairState<'a> {
     inertia: &'a [f64],
 }
 
+/// How many touching contacts a force loop's filter collects before the law takes them.
+/// Filtering and evaluating in separate runs keeps each loop's values in registers, and the law
+/// reads what the filter stored long after the stores (reading it back at once, each group of
+/// lanes waited for its four stores to retire).
+const CHUNK: usize = 64;
+
+/// The touching contacts a force loop's filter found, in list order, for the law to take
+/// [`WIDTH`] at a time: each with its list entry, its two bodies and five numbers of its
+/// geometry, stored by field so that a group of lanes is one load per field.
+#[derive(Clone, Debug)]
+struct Found {
+    len: usize,
+    entry: [usize; CHUNK],
+    body: [[usize; CHUNK]; 2],
+    geometry: [[f64; CHUNK]; 5],
+}
+
+impl Found {
+    /// The tally's, empty.
+    fn of(slot: &mut Option<Box<Found>>) -> &mut Found {
+        let found = slot.get_or_insert_with(|| Box::new(Found { len: 0, entry: [0; CHUNK], body: [[0; CHUNK]; 2], geometry: [[0.0; CHUNK]; 5] }));
+        found.len = 0;
+        found
+    }
+    /// Adds a touching contact; true when full. (Writing every listed entry and advancing by
+    /// whether it touches, to spare the filter its branch, was tried: 9 % fewer mispredicted
+    /// branches, 8.5 % more instructions, no time gained.)
+    #[inline(always)]
+    fn push(&mut self, entry: usize, a: usize, b: usize, geometry: [f64; 5]) -> bool {
+        let m = self.len;
+        self.entry[m] = entry;
+        (self.body[0][m], self.body[1][m]) = (a, b);
+        for (g, v) in self.geometry.iter_mut().zip(geometry) {
+            g[m] = v;
+        }
+        self.len = m + 1;
+        self.len == CHUNK
+    }
+    /// Hands the found contacts to `group` as groups of lanes `(first, count)`, in order, and
+    /// empties the list. The last group's missing lanes repeat the first contact (evaluated on
+    /// valid numbers, their results dropped).
+    #[inline(always)]
+    fn drain(&mut self, mut group: impl FnMut(&Found, usize, usize)) {
+        let m = self.len;
+        for slot in m..m.next_multiple_of(WIDTH) {
+            self.entry[slot] = self.entry[0];
+            (self.body[0][slot], self.body[1][slot]) = (self.body[0][0], self.body[1][0]);
+            for g in &mut self.geometry {
+                g[slot] = g[0];
+            }
+        }
+        for g in (0..m).step_by(WIDTH) {
+            group(self, g, WIDTH.min(m - g));
+        }
+        self.len = 0;
+    }
+    /// Geometry field `f` of the group starting at `g`.
+    #[inline(always)]
+    fn lanes(&self, f: usize, g: usize) -> Lanes<WIDTH> {
+        Lanes(self.geometry[f][g..g + WIDTH].try_into().expect("a group of lanes"))
+    }
+    /// Body `b` of lane `l` of the group starting at `g`.
+    #[inline(always)]
+    fn body(&self, b: usize, g: usize, l: usize) -> usize {
+        self.body[b][g + l]
+    }
+}
+
+/// The sums of a force loop, kept in locals across its batches.
+#[derive(Clone, Copy, Default)]
+struct Sums {
+    normal_dissipation: f64,
+    friction_dissipation: f64,
+    rolling_dissipation: f64,
+    wall_work: f64,
+    max_ratio: f64,
+}
+
+impl Sums {
+    fn of(t: &ForceTally) -> Sums {
+        Sums {
+            normal_dissipation: t.normal_dissipation,
+            friction_dissipation: t.friction_dissipation,
+            rolling_dissipation: t.rolling_dissipation,
+            wall_work: t.wall_work,
+            max_ratio: t.max_overlap_ratio,
+        }
+    }
+    fn store(self, t: &mut ForceTally) {
+        t.normal_dissipation = self.normal_dissipation;
+        t.friction_dissipation = self.friction_dissipation;
+        t.rolling_dissipation = self.rolling_dissipation;
+        t.wall_work = self.wall_work;
+        t.max_overlap_ratio = self.max_ratio;
+    }
+}
+
+/// The pair loop's state: the particle arrays, the list's, the sums, and the row whose force
+/// and torque are being summed (added to the particle when the list moves past the row, as a
+/// row-by-row loop would: the same additions in the same order).
+struct PairLoop<'a, const ROLLING: bool> {
+    p: &'a PairState<'a>,
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+    phys: &'a [PairPhysics],
+    hist: &'a mut [super::contact_history::TangentialState],
+    /// The pairs' rolling springs when `ROLLING` (else empty and never touched).
+    roll: &'a mut [Vec3],
+    law: &'a PairLaw,
+    dt: f64,
+    sums: Sums,
+    impulses: &'a mut Vec<(u32, Vec3)>,
+    row: usize,
+    fi: Vec3,
+    ti: Vec3,
+}
+
+impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
+    /// The law for a group of found pairs, then their forces, torques and sums in list order.
+    #[inline(always)]
+    fn evaluate_group(&mut self, found: &Found, g: usize, count: usize) {
+        let p = self.p;
+        let (ie, je) = (|l: usize| found.body(0, g, l), |l: usize| found.body(1, g, l));
+        let d = Vec3s { x: found.lanes(0, g), y: found.lanes(1, g), z: found.lanes(2, g) };
+        let (nrm, s) = touching_spheres(d, found.lanes(3, g), found.lanes(4, g));
+        let lanes = |f: &dyn Fn(usize) -> f64| Lanes::<WIDTH>(std::array::from_fn(f));
+        let (ri, rj) = (lanes(&|l| p.radius[ie(l)]), lanes(&|l| p.radius[je(l)]));
+        // Lever arms to the contact point, the middle of the overlap: `a_i = li n`,
+        // `a_j = -lj n`, so `w_i x a_i - w_j x a_j = (li w_i + lj w_j) x n` (one cross product).
+        let half = Lanes::splat(0.5);
+        let (li, lj) = (ri - half * s, rj - half * s);
+        let (wi, wj) = (Vec3s::from_fn(|l| p.angular_velocity[ie(l)]), Vec3s::from_fn(|l| p.angular_velocity[je(l)]));
+        let vc = Vec3s::from_fn(|l| p.velocity[ie(l)]) - Vec3s::from_fn(|l| p.velocity[je(l)]) + (wi.scale(li) + wj.scale(lj)).cross(nrm);
+        let approach = (Vec3s::from_fn(|l| p.velocity_predicted[ie(l)]) - Vec3s::from_fn(|l| p.velocity_predicted[je(l)])).dot(nrm);
+        let k = |l: usize| found.entry[g + l];
+        let c = law_lanes(self.law, |l| self.phys[k(l)]);
+        let mut st = SpringLanes::from_fn(|l| self.hist[k(l)]);
+        let out = evaluate_lanes(nrm, s, vc, approach, self.dt, &c, &mut st);
+        let ratio = s * lanes(&|l| p.inv_radius[ie(l)]).max(lanes(&|l| p.inv_radius[je(l)]));
+        // Torques `a_i x F` and `a_j x (-F)`: both along `n x F`.
+        let nxf = nrm.cross(out.force);
+        let (ti, tj) = (nxf.scale(li), nxf.scale(lj));
+        for l in 0..count {
+            let (k, i, j) = (k(l), ie(l), je(l));
+            self.hist[k] = st.get(l);
+            self.sums.normal_dissipation += out.normal_dissipation.0[l];
+            self.sums.friction_dissipation += out.friction_dissipation.0[l];
+            self.sums.max_ratio = self.sums.max_ratio.max(ratio.0[l]);
+            let impulse = nrm.get(l) * out.onset.0[l];
+            if impulse != Vec3::ZERO {
+                self.impulses.push((i as u32, impulse));
+                self.impulses.push((j as u32, -impulse));
+            }
+            if i != self.row {
+                self.end_row();
+                self.row = i;
+            }
+            let f = out.force.get(l);
+            self.fi += f;
+            self.ti += ti.get(l);
+            self.force[j] -= f;
+            self.torque[j] += tj.get(l);
+            if ROLLING {
+                let c = pair_rolling(self.law, self.phys[k].kn, p, i, j);
+                let r = rolling_resistance::evaluate(nrm.get(l), p.angular_velocity[i] - p.angular_velocity[j], out.normal_force.0[l], self.dt, &c, &mut self.roll[k]);
+                self.ti += r.torque;
+                self.torque[j] -= r.torque;
+                self.sums.rolling_dissipation += r.dissipation;
+            }
+        }
+    }
+
+    /// Adds the current row's sums to its particle. (Doing it without the branch on a new row,
+    /// adding zero while the row goes on, removed 3 % of the mispredicted branches for 2 % more
+    /// instructions: not kept.)
+    #[inline(always)]
+    fn end_row(&mut self) {
+        if self.row < self.force.len() {
+            self.force[self.row] += self.fi;
+            self.torque[self.row] += self.ti;
+        }
+        (self.fi, self.ti) = (Vec3::ZERO, Vec3::ZERO);
+    }
+
+    /// Entry `k` of row `i` no longer touches: the spring's energy is lost.
+    #[inline(always)]
+    fn separate(&mut self, k: usize, i: usize, j: usize) {
+        self.sums.friction_dissipation += separate(self.law.r_k * self.phys[k].kn, &mut self.hist[k]);
+        if ROLLING {
+            self.sums.rolling_dissipation += rolling_resistance::separate(pair_rolling(self.law, self.phys[k].kn, self.p, i, j).kr, &mut self.roll[k]);
+        }
+    }
+}
+
+/// The law's constants for lane `l`'s pair physics.
+#[inline(always)]
+fn law_lanes(law: &PairLaw, phys: impl Fn(usize) -> PairPhysics) -> LawLanes<WIDTH> {
+    let kn = Lanes(std::array::from_fn(|l| phys(l).kn));
+    LawLanes { kn, cn: Lanes(std::array::from_fn(|l| phys(l).cn)), ks: Lanes::splat(law.r_k) * kn, mu_s: Lanes::splat(law.mu_s), mu_d: Lanes::splat(law.mu_d) }
+}
+
 /// `roll`: the pairs' rolling springs when `ROLLING` (else empty and never touched).
 /// Inlined into its caller, where every particle slice is visibly of one length (one bounds
 /// check on `j` serves them all); an out-of-line instance loses that and runs ~10 % slower.
@@ -129,68 +328,54 @@ fn pair_kernel<const ROLLING: bool>(
     tally: &mut ForceTally,
 ) {
     let n = p.position.len();
-    let (mut normal_dissipation, mut friction_dissipation, mut max_ratio) = (0.0, 0.0, 0.0f64);
-    let mut rolling_dissipation = 0.0;
-    for i in 0..n {
-        let xi = p.position[i];
-        let inv_ri = p.inv_radius[i];
-        let vi = p.velocity[i];
-        let vpi = p.velocity_predicted[i];
-        let wi = p.angular_velocity[i];
-        let ri = p.radius[i];
-        let mut fi = Vec3::ZERO;
-        let mut ti = Vec3::ZERO;
-        for k in row_start[i] as usize..row_start[i + 1] as usize {
-            let j = nbr[k] as usize;
-            let rj = p.radius[j];
-            let d = p.position[j] - xi;
-            let state = &mut hist[k];
-            let Some(c) = sphere_sphere(d, d.norm2(), ri + rj) else {
-                if state.touching {
-                    friction_dissipation += separate(law.r_k * phys[k].kn, state);
-                    if ROLLING {
-                        rolling_dissipation += rolling_resistance::separate(pair_rolling(law, phys[k].kn, p, i, j).kr, &mut roll[k]);
+    // The pair loop's sums start from zero (the tally's are added at the end), as they always have.
+    let mut lp = PairLoop::<ROLLING> { p, force, torque, phys, hist, roll, law, dt, sums: Sums::default(), impulses: &mut tally.impulses, row: usize::MAX, fi: Vec3::ZERO, ti: Vec3::ZERO };
+    let found = Found::of(&mut tally.found);
+    // The filter runs until it has found CHUNK touching pairs or meets a contact that ended
+    // (whose lost energy is summed after the contacts before it); then the law takes them.
+    let (mut i, mut k) = (0, row_start.first().map_or(0, |&k| k as usize));
+    while i < n {
+        let mut ended = None;
+        'filter: while i < n {
+            let xi = p.position[i];
+            let ri = p.radius[i];
+            let end = row_start[i + 1] as usize;
+            while k < end {
+                let j = nbr[k] as usize;
+                let cut = ri + p.radius[j];
+                let d = p.position[j] - xi;
+                let d2 = d.norm2();
+                if d2 > cut * cut {
+                    if lp.hist[k].touching {
+                        ended = Some((k, i, j));
+                        break 'filter;
                     }
+                } else if found.push(k, i, j, [d.x, d.y, d.z, d2, cut]) {
+                    k += 1;
+                    break 'filter;
                 }
-                continue;
-            };
-            let (nrm, s) = (c.normal, c.overlap);
-            // Lever arms to the contact point, the middle of the overlap: `a_i = li n`,
-            // `a_j = -lj n`, so `w_i x a_i - w_j x a_j = (li w_i + lj w_j) x n` (one cross product).
-            let (li, lj) = (ri - 0.5 * s, rj - 0.5 * s);
-            let vc = vi - p.velocity[j] + (wi * li + p.angular_velocity[j] * lj).cross(nrm);
-            let approach = (vpi - p.velocity_predicted[j]).dot(nrm);
-            let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, phys[k]), state);
-            normal_dissipation += out.normal_dissipation;
-            friction_dissipation += out.friction_dissipation;
-            max_ratio = max_ratio.max(s * inv_ri.max(p.inv_radius[j]));
-            if out.onset_impulse != Vec3::ZERO {
-                tally.impulses.push((i as u32, out.onset_impulse));
-                tally.impulses.push((j as u32, -out.onset_impulse));
+                k += 1;
             }
-            // Torques `a_i x F` and `a_j x (-F)`: both along `n x F`.
-            let nxf = nrm.cross(out.force);
-            fi += out.force;
-            ti += nxf * li;
-            force[j] -= out.force;
-            torque[j] += nxf * lj;
-            if ROLLING {
-                let c = pair_rolling(law, phys[k].kn, p, i, j);
-                let r = rolling_resistance::evaluate(nrm, wi - p.angular_velocity[j], out.normal_force, dt, &c, &mut roll[k]);
-                ti += r.torque;
-                torque[j] -= r.torque;
-                rolling_dissipation += r.dissipation;
-            }
+            i += 1;
         }
-        force[i] += fi;
-        torque[i] += ti;
+        found.drain(
+            // Inlined, or the law leaves the AVX2 copy (+32 % instructions, measured).
+            #[inline(always)]
+            |found, g, count| lp.evaluate_group(found, g, count),
+        );
+        if let Some((k_end, i_end, j_end)) = ended {
+            lp.separate(k_end, i_end, j_end);
+            k = k_end + 1;
+        }
     }
-    tally.normal_dissipation += normal_dissipation;
-    tally.friction_dissipation += friction_dissipation;
+    lp.end_row();
+    let sums = lp.sums;
+    tally.normal_dissipation += sums.normal_dissipation;
+    tally.friction_dissipation += sums.friction_dissipation;
     if ROLLING {
-        tally.rolling_dissipation += rolling_dissipation;
+        tally.rolling_dissipation += sums.rolling_dissipation;
     }
-    tally.max_overlap_ratio = tally.max_overlap_ratio.max(max_ratio);
+    tally.max_overlap_ratio = tally.max_overlap_ratio.max(sums.max_ratio);
 }
 
 /// Particle-wall forces, added to `force` and `torque`.
@@ -227,11 +412,83 @@ impl<const ROLLING: bool> WithContact for WallPass<'_, ROLLING> {
     }
 }
 
+/// One wall's loop state (as [`PairLoop`], without rows: every entry acts on one particle).
+struct WallLoop<'a, const ROLLING: bool> {
+    p: &'a PairState<'a>,
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+    phys: &'a [PairPhysics],
+    hist: &'a mut [super::contact_history::TangentialState],
+    roll: &'a mut [Vec3],
+    law: &'a PairLaw,
+    /// The wall's velocity.
+    vw: Vec3,
+    dt: f64,
+    sums: Sums,
+    impulses: &'a mut Vec<(u32, Vec3)>,
+}
+
+impl<const ROLLING: bool> WallLoop<'_, ROLLING> {
+    /// The law for a group of found contacts, then their forces, torques and sums in list order.
+    #[inline(always)]
+    fn evaluate_group(&mut self, found: &Found, g: usize, count: usize) {
+        let p = self.p;
+        let ie = |l: usize| found.body(0, g, l);
+        let nrm = Vec3s { x: found.lanes(0, g), y: found.lanes(1, g), z: found.lanes(2, g) };
+        let s = found.lanes(3, g);
+        let a = nrm.scale(Lanes(std::array::from_fn(|l| p.radius[ie(l)])) - s);
+        let vw = Vec3s::splat(self.vw);
+        let vc = Vec3s::from_fn(|l| p.velocity[ie(l)]) + Vec3s::from_fn(|l| p.angular_velocity[ie(l)]).cross(a) - vw;
+        let approach = (Vec3s::from_fn(|l| p.velocity_predicted[ie(l)]) - vw).dot(nrm);
+        let k = |l: usize| found.entry[g + l];
+        let c = law_lanes(self.law, |l| self.phys[k(l)]);
+        let mut st = SpringLanes::from_fn(|l| self.hist[k(l)]);
+        let out = evaluate_lanes(nrm, s, vc, approach, self.dt, &c, &mut st);
+        let work = out.force.dot(vw) * Lanes::splat(self.dt);
+        let ratio = s * Lanes(std::array::from_fn(|l| p.inv_radius[ie(l)]));
+        let torque = a.cross(out.force);
+        for l in 0..count {
+            let (k, i) = (k(l), ie(l));
+            self.hist[k] = st.get(l);
+            self.sums.normal_dissipation += out.normal_dissipation.0[l];
+            self.sums.friction_dissipation += out.friction_dissipation.0[l];
+            self.sums.wall_work += work.0[l];
+            self.sums.max_ratio = self.sums.max_ratio.max(ratio.0[l]);
+            let impulse = nrm.get(l) * out.onset.0[l];
+            if impulse != Vec3::ZERO {
+                self.impulses.push((i as u32, impulse));
+            }
+            self.force[i] += out.force.get(l);
+            self.torque[i] += torque.get(l);
+            if ROLLING {
+                // A wall does not rotate: the relative rotation is the particle's own.
+                let c = self.rolling(self.phys[k].kn, i);
+                let r = rolling_resistance::evaluate(nrm.get(l), p.angular_velocity[i], out.normal_force.0[l], self.dt, &c, &mut self.roll[k]);
+                self.torque[i] += r.torque;
+                self.sums.rolling_dissipation += r.dissipation;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn rolling(&self, kn: f64, i: usize) -> RollingCoefficients {
+        rolling_resistance::pw_coefficients(self.law.mu_r, self.law.eta_r, kn, self.p.radius[i], self.p.mass[i], self.p.inertia[i])
+    }
+
+    /// Entry `k` (particle `i`) no longer touches: the spring's energy is lost.
+    #[inline(always)]
+    fn separate(&mut self, k: usize, i: usize) {
+        self.sums.friction_dissipation += separate(self.law.r_k * self.phys[k].kn, &mut self.hist[k]);
+        if ROLLING {
+            self.sums.rolling_dissipation += rolling_resistance::separate(self.rolling(self.phys[k].kn, i).kr, &mut self.roll[k]);
+        }
+    }
+}
+
 /// One wall's listed particles through `contact` and the law (and, if `ROLLING`, the rolling
 /// resistance, with the springs in `nl.wall_roll`). Like the pair loop: every particle array a
-/// distinct slice of one length (one bounds check on `i` serves them all), the wall's entries
-/// zipped, and the sums kept in locals that continue the tally's in the same order (the same
-/// bits as adding to the tally entry by entry).
+/// distinct slice of one length, and the sums kept in locals that continue the tally's in the
+/// same order (the same bits as adding to the tally entry by entry).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn wall_kernel<const ROLLING: bool>(
@@ -245,60 +502,55 @@ fn wall_kernel<const ROLLING: bool>(
     contact: impl Fn(Vec3, f64) -> Option<Contact>,
 ) {
     let n = p.len();
-    let (position, velocity, velocity_predicted, angular_velocity) = (&p.position[..n], &p.velocity[..n], &p.velocity_predicted[..n], &p.angular_velocity[..n]);
-    let (radius, inv_radius, mass, inertia) = (&p.radius[..n], &p.inv_radius[..n], &p.mass[..n], &p.inertia[..n]);
+    let state = PairState {
+        position: &p.position[..n],
+        velocity: &p.velocity[..n],
+        velocity_predicted: &p.velocity_predicted[..n],
+        angular_velocity: &p.angular_velocity[..n],
+        radius: &p.radius[..n],
+        inv_radius: &p.inv_radius[..n],
+        mass: &p.mass[..n],
+        inertia: &p.inertia[..n],
+    };
     let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
     let entries = nl.wall_start[w] as usize..nl.wall_start[w + 1] as usize;
     let particles = &nl.wall_particle[entries.clone()];
     let phys = &nl.wall_phys[entries.clone()];
     let hist = &mut nl.wall_hist[entries.clone()];
     let roll: &mut [Vec3] = if ROLLING { &mut nl.wall_roll[entries] } else { &mut [] };
-    let rolling = |kn: f64, i: usize| rolling_resistance::pw_coefficients(law.mu_r, law.eta_r, kn, radius[i], mass[i], inertia[i]);
-    let vw = wall.velocity;
-    let mut normal_dissipation = tally.normal_dissipation;
-    let mut friction_dissipation = tally.friction_dissipation;
-    let mut rolling_dissipation = tally.rolling_dissipation;
-    let mut wall_work = tally.wall_work;
-    let mut max_ratio = tally.max_overlap_ratio;
-    for (k, ((&i, phys), state)) in particles.iter().zip(phys).zip(hist.iter_mut()).enumerate() {
-        let i = i as usize;
-        let ri = radius[i];
-        let Some(c) = contact(position[i], ri) else {
-            if state.touching {
-                friction_dissipation += separate(law.r_k * phys.kn, state);
-                if ROLLING {
-                    rolling_dissipation += rolling_resistance::separate(rolling(phys.kn, i).kr, &mut roll[k]);
+    let sums = Sums::of(tally);
+    let mut lp = WallLoop::<ROLLING> { p: &state, force, torque, phys, hist, roll, law, vw: wall.velocity, dt, sums, impulses: &mut tally.impulses };
+    let found = Found::of(&mut tally.found);
+    let mut k = 0;
+    while k < particles.len() {
+        // As in the pair loop: filter until CHUNK are found or a contact ended, then the law.
+        let mut ended = None;
+        while k < particles.len() {
+            let i = particles[k] as usize;
+            let Some(c) = contact(state.position[i], state.radius[i]) else {
+                if lp.hist[k].touching {
+                    ended = Some((k, i));
+                    break;
                 }
+                k += 1;
+                continue;
+            };
+            k += 1;
+            if found.push(k - 1, i, i, [c.normal.x, c.normal.y, c.normal.z, c.overlap, 0.0]) {
+                break;
             }
-            continue;
-        };
-        let (nrm, s) = (c.normal, c.overlap);
-        let a = nrm * (ri - s);
-        let wi = angular_velocity[i];
-        let vc = velocity[i] + wi.cross(a) - vw;
-        let approach = (velocity_predicted[i] - vw).dot(nrm);
-        let out = evaluate(nrm, s, vc, approach, dt, &coefficients(law, *phys), state);
-        normal_dissipation += out.normal_dissipation;
-        friction_dissipation += out.friction_dissipation;
-        wall_work += out.force.dot(vw) * dt;
-        max_ratio = max_ratio.max(s * inv_radius[i]);
-        if out.onset_impulse != Vec3::ZERO {
-            tally.impulses.push((i as u32, out.onset_impulse));
         }
-        force[i] += out.force;
-        torque[i] += a.cross(out.force);
-        if ROLLING {
-            // A wall does not rotate: the relative rotation is the particle's own.
-            let r = rolling_resistance::evaluate(nrm, wi, out.normal_force, dt, &rolling(phys.kn, i), &mut roll[k]);
-            torque[i] += r.torque;
-            rolling_dissipation += r.dissipation;
+        found.drain(
+            #[inline(always)]
+            |found, g, count| lp.evaluate_group(found, g, count),
+        );
+        if let Some((k_end, i)) = ended {
+            lp.separate(k_end, i);
+            k = k_end + 1;
         }
     }
-    tally.normal_dissipation = normal_dissipation;
-    tally.friction_dissipation = friction_dissipation;
-    tally.rolling_dissipation = rolling_dissipation;
-    tally.wall_work = wall_work;
-    tally.max_overlap_ratio = max_ratio;
+    let sums = lp.sums;
+    sums.store(tally);
 }
 
 /// The rolling constants of particle `i` against a wall with normal stiffness `kn`.

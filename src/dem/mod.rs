@@ -25,6 +25,7 @@ pub mod guards;
 pub mod integrator;
 mod interactions;
 pub mod isa;
+pub mod lanes;
 pub mod material;
 pub mod neighbour;
 pub mod particles;
