@@ -10,6 +10,10 @@
 //!
 //! It also books the energy the contact dissipates (dashpot work, Coulomb work while sliding).
 //!
+//! Written once, over lanes ([`super::lanes`]): the force loops evaluate four contacts at a time
+//! ([`evaluate_lanes`]), each branch below a select of both arms, so that each lane gives
+//! bitwise what the law evaluated for that contact alone gives ([`evaluate`], one lane).
+//!
 //! Contact onset within a step: the dashpot force jumps from 0 to `C_n ds/dt` when bodies meet,
 //! somewhere inside the step. Velocity Verlet gives that step `dt/2 F(t+dt)` of impulse whatever
 //! the fraction `phi` of the step the bodies actually touched; left alone this is an O(dt) error
