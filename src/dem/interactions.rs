@@ -70,20 +70,7 @@ fn particle_pairs_rolling(p: &mut Particles, nl: &mut NeighbourList, mat: &Mater
 
 #[inline(always)]
 fn particle_pairs_with<const ROLLING: bool>(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
-    // Distinct slices (not fields behind one `&mut`) tell the compiler nothing aliases.
-    // All of one length: one bounds check on `j` serves every array.
-    let n = p.len();
-    let state = PairState {
-        position: &p.position[..n],
-        velocity: &p.velocity[..n],
-        velocity_predicted: &p.velocity_predicted[..n],
-        angular_velocity: &p.angular_velocity[..n],
-        radius: &p.radius[..n],
-        inv_radius: &p.inv_radius[..n],
-        mass: &p.mass[..n],
-        inertia: &p.inertia[..n],
-    };
-    let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
+    let (state, force, torque) = PairState::split(p);
     let (row_start, nbr, phys, hist) = (&nl.row_start, &nl.nbr, &nl.phys, &mut nl.hist);
     let roll: &mut [Vec3] = if ROLLING { &mut nl.roll } else { &mut [] };
     pair_kernel::<ROLLING>(&state, force, torque, row_start, nbr, phys, hist, roll, &mat.pp, dt, tally);
@@ -106,6 +93,27 @@ struct PairState<'a> {
     /// Read by the rolling resistance only.
     mass: &'a [f64],
     inertia: &'a [f64],
+}
+
+impl<'a> PairState<'a> {
+    /// The read-only arrays and the force and torque, each a distinct slice of one length:
+    /// distinct slices (not fields behind one `&mut`) tell the compiler nothing aliases, and one
+    /// bounds check on an index serves every array.
+    #[inline(always)]
+    fn split(p: &'a mut Particles) -> (PairState<'a>, &'a mut [Vec3], &'a mut [Vec3]) {
+        let n = p.len();
+        let state = PairState {
+            position: &p.position[..n],
+            velocity: &p.velocity[..n],
+            velocity_predicted: &p.velocity_predicted[..n],
+            angular_velocity: &p.angular_velocity[..n],
+            radius: &p.radius[..n],
+            inv_radius: &p.inv_radius[..n],
+            mass: &p.mass[..n],
+            inertia: &p.inertia[..n],
+        };
+        (state, &mut p.force[..n], &mut p.torque[..n])
+    }
 }
 
 /// How many touching contacts a force loop's filter collects before the law takes them.
@@ -501,18 +509,7 @@ fn wall_kernel<const ROLLING: bool>(
     tally: &mut ForceTally,
     contact: impl Fn(Vec3, f64) -> Option<Contact>,
 ) {
-    let n = p.len();
-    let state = PairState {
-        position: &p.position[..n],
-        velocity: &p.velocity[..n],
-        velocity_predicted: &p.velocity_predicted[..n],
-        angular_velocity: &p.angular_velocity[..n],
-        radius: &p.radius[..n],
-        inv_radius: &p.inv_radius[..n],
-        mass: &p.mass[..n],
-        inertia: &p.inertia[..n],
-    };
-    let (force, torque) = (&mut p.force[..n], &mut p.torque[..n]);
+    let (state, force, torque) = PairState::split(p);
     let entries = nl.wall_start[w] as usize..nl.wall_start[w + 1] as usize;
     let particles = &nl.wall_particle[entries.clone()];
     let phys = &nl.wall_phys[entries.clone()];
