@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # uq against LAMMPS and LIGGGHTS on uq's default repose box, on this machine, in one invocation.
 #
-#   scripts/compare-peers.sh [--quick] [--rounds N] [--seed S] [--span fixed|uq] [--out DIR]
+#   scripts/compare-peers.sh [--quick] [--rounds N] [--seed S] [--span fixed|uq|FILL,DISCHARGE] [--study DIR]... [--out DIR]
 #
 # 1. Installs LAMMPS and LIGGGHTS from Debian if `lmp` / `liggghts` are missing (timed).
 # 2. Takes uq's initial placement (seed S) and dt from `uq sim`, and the contact constants from
@@ -18,6 +18,12 @@
 #    settle time as the fill, its discharge time as lift + open): what a peer deck that stopped
 #    at the same moment of rest would cost, so "time to the answer" compares like with like
 #    (a fixed-time run of 2.1 s ends before the heap rests; see docs/performance.md).
+#    --span FILL,DISCHARGE (seconds): the peers run a fill of FILL s and a discharge of
+#    DISCHARGE s (lift included): a fixed time chosen to bring every run of a study to rest, e.g.
+#    its longest settle and discharge (docs/performance.md, "Time to the answer of a study").
+#    --study DIR (repeatable, a results folder of the default scene): the span is the studies'
+#    longest settle and discharge (unless --span is given), and the summary adds each study's
+#    time to the answer (scripts/peers/study_time.py).
 # --quick: a 100-sphere box and a few thousand steps: checks that everything still runs (CI);
 # its figures mean nothing.
 set -euo pipefail
@@ -25,20 +31,28 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PEERS=$ROOT/scripts/peers
 SCENE=$ROOT/studies/scenes/repose-box.toml
 UQ=${UQ:-$ROOT/target/debug/uq}
-quick=0 rounds=1 seed=1 out="" span=fixed
+quick=0 rounds=1 seed=1 out="" span=fixed span_given=0 studies=()
 while [ $# -gt 0 ]; do
   case $1 in
     --quick) quick=1 ;;
     --rounds) rounds=$2; shift ;;
     --seed) seed=$2; shift ;;
     --out) out=$2; shift ;;
-    --span) span=$2; shift
-      case $span in fixed|uq) ;; *) echo "compare-peers.sh: --span $span: allowed values are fixed, uq" >&2; exit 2 ;; esac ;;
-    *) echo "compare-peers.sh: unknown argument $1 (allowed: --quick, --rounds N, --seed S, --span fixed|uq, --out DIR)" >&2; exit 2 ;;
+    --study) studies+=("$2"); shift ;;
+    --span) span=$2; span_given=1; shift
+      case $span in fixed|uq) ;;
+        *) python3 -c "import sys; f, d = map(float, sys.argv[1].split(',')); assert f > 0 and d > 0.5" "$span" 2> /dev/null \
+             || { echo "compare-peers.sh: --span $span: allowed values are fixed, uq, or FILL,DISCHARGE in seconds (FILL > 0, DISCHARGE > 0.5, the gate's lift)" >&2; exit 2; } ;;
+      esac ;;
+    *) echo "compare-peers.sh: unknown argument $1 (allowed: --quick, --rounds N, --seed S, --span fixed|uq|FILL,DISCHARGE, --study DIR, --out DIR)" >&2; exit 2 ;;
   esac
   shift
 done
 [ -x "$UQ" ] || { echo "compare-peers.sh: $UQ not found; run cargo build first (or set UQ=)" >&2; exit 2; }
+if [ ${#studies[@]} -gt 0 ] && [ $span_given = 0 ] && [ $quick = 0 ]; then
+  span=$(python3 "$ROOT/scripts/peers/study_time.py" span "$UQ" "${studies[@]}")
+  echo "the studies' longest settle and discharge: --span $span"
+fi
 out=${out:-$(mktemp -d /tmp/compare-peers.XXXXXX)}
 mkdir -p "$out"
 echo "compare-peers: results in $out"
@@ -100,12 +114,18 @@ import json, sys
 d, code, res = sys.argv[1:]
 u, s, e = map(float, open(f"{d}/time").read().split()[-3:])
 r = json.load(open(f"{d}/result.json"))
-open(res, "a").write(f"{code}\t{r['particle_steps']:.0f}\t{u + s:.3f}\t{e:.3f}\t{r['angle_deg']}\t{r['status']} after {r['sim_time_s']:.3f} s\n")
+# A run that reuses a settled placement (every run of a parameter study but the first) is this
+# run's discharge stage alone: its CPU seconds, split off by the stage's share of the wall time.
+reused = (u + s) * r["wall_discharge_s"] / r["wall_s"]
+open(res, "a").write(f"{code}\t{r['particle_steps']:.0f}\t{u + s:.3f}\t{e:.3f}\t{r['angle_deg']}\t{r['status']} after {r['sim_time_s']:.3f} s\t{reused:.3f}\n")
 PY
   if [ "$span" = uq ]; then
     # uq's settle becomes the peers' fill, its discharge their lift + open (the lift as before).
     read -r t_fill t_open <<< "$(python3 -c "import json,sys; r=json.load(open(sys.argv[1])); print(r['sim_settle_s'], max(r['sim_discharge_s'] - float(sys.argv[2]), 0.0))" "$d/result.json" "$t_lift")"
     note="uq's span"
+  elif [ "$span" != fixed ]; then
+    read -r t_fill t_open <<< "$(python3 -c "import sys; f, d = map(float, sys.argv[1].split(',')); print(f, d - float(sys.argv[2]))" "$span" "$t_lift")"
+    note="fixed $t_fill + $t_lift + $t_open s"
   else
     note="fixed time"
   fi
@@ -124,7 +144,7 @@ d, code, res, peers, note = sys.argv[1:]
 u, s, e = map(float, open(f"{d}/time").read().split()[-3:])
 steps = subprocess.run([sys.executable, f"{peers}/peers.py", "loop", f"{d}/log"], capture_output=True, text=True, check=True).stdout.split()[0]
 a = json.load(open(f"{d}/angle.json"))
-open(res, "a").write(f"{code}\t{steps}\t{u + s:.3f}\t{e:.3f}\t{a['angle_deg']}\t{note}\n")
+open(res, "a").write(f"{code}\t{steps}\t{u + s:.3f}\t{e:.3f}\t{a['angle_deg']}\t{note}\t-\n")
 PY
   done
 done
@@ -133,10 +153,10 @@ python3 - "$results" <<'PY'
 import sys
 rows = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])]
 rate = {}
-for code, steps, cpu, wall, angle, note in rows:
+for code, steps, cpu, wall, angle, note, reused in rows:
     rate.setdefault(code, []).append(float(steps) / float(cpu))
 print(f"\n{'code':9} {'particle-steps':>15} {'CPU s':>9} {'wall s':>9} {'M p-steps/CPU s':>16} {'angle deg':>10}  run")
-for code, steps, cpu, wall, angle, note in rows:
+for code, steps, cpu, wall, angle, note, reused in rows:
     a = f"{float(angle):.2f}" if angle not in ("None", "null") else "-"
     print(f"{code:9} {float(steps):15.4g} {float(cpu):9.2f} {float(wall):9.2f} {float(steps) / float(cpu) / 1e6:16.2f} {a:>10}  {note}")
 mean = {k: sum(v) / len(v) for k, v in rate.items()}
@@ -144,10 +164,17 @@ for peer in ("lammps", "liggghts"):
     if peer in mean:
         print(f"uq / {peer}: {mean['uq'] / mean[peer]:.2f}x particle-steps per CPU second")
 cpu = {}
-for code, steps, c, wall, angle, note in rows:
+for code, steps, c, wall, angle, note, reused in rows:
     cpu.setdefault(code, []).append(float(c))
+uq_reused = sum(float(r[6]) for r in rows if r[0] == "uq")
 for peer in ("lammps", "liggghts"):
     if peer in cpu:
-        how = "run over uq's simulated span" if any(r[0] == peer and r[5] == "uq's span" for r in rows) else "fixed-time run"
-        print(f"time to the answer, {peer} {how} / uq whole run: {sum(cpu[peer]) / sum(cpu['uq']):.2f}x (CPU s)")
+        how = next(r[5] for r in rows if r[0] == peer)
+        how = "run over uq's simulated span" if how == "uq's span" else how.replace("fixed time", "fixed-time") + " run"
+        reuse = f"{sum(cpu[peer]) / uq_reused:.2f}x" if uq_reused > 0 else "-"
+        print(f"time to the answer, {peer} {how} / uq whole run: {sum(cpu[peer]) / sum(cpu['uq']):.2f}x (CPU s); "
+              f"/ uq with a reused placement (its discharge stage): {reuse}")
 PY
+if [ ${#studies[@]} -gt 0 ]; then
+  python3 "$PEERS/study_time.py" report "$UQ" "$out" "${studies[@]}"
+fi

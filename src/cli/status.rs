@@ -20,9 +20,17 @@ pub struct Args {
     /// One JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Instead: every finished run's row (its latest attempt), one JSON object per line, with
+    /// its plan columns, inputs, status and outputs (an output the run has not is null): the
+    /// rows for other tools, which need not read Parquet.
+    #[arg(long, conflicts_with = "json")]
+    pub rows: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if args.rows {
+        return print_rows(&args.dir);
+    }
     let results = Results::open(&args.dir)?;
     let mut index = PartIndex::default();
     index.refresh(&results.runs_dir())?;
@@ -129,6 +137,34 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     if running.len() > 20 {
         println!("    ... and {} more claims", running.len() - 20);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_rows(dir: &std::path::Path) -> anyhow::Result<ExitCode> {
+    let r = crate::summary::read::Results::read(dir)?;
+    let number = |x: f64| if x.is_finite() { json!(x) } else { serde_json::Value::Null };
+    for p in &r.plan {
+        let Some(f) = r.finished.get(&p.run_id) else { continue };
+        let mut row = serde_json::Map::new();
+        row.insert("run_id".into(), json!(p.run_id));
+        row.insert("block".into(), json!(p.block));
+        row.insert("sample".into(), json!(p.sample));
+        row.insert("replicate".into(), json!(p.replicate));
+        // As a string: a u64 seed does not survive a JSON reader that parses numbers as doubles.
+        row.insert("seed_placement".into(), json!(p.seed_placement.to_string()));
+        for (name, &v) in r.inputs.iter().zip(&p.inputs) {
+            row.insert(name.clone(), number(v));
+        }
+        row.insert("status".into(), json!(f.status));
+        row.insert("message".into(), json!(f.message));
+        row.insert("wall_s".into(), number(f.wall_s));
+        row.insert("cpu_s".into(), number(f.cpu_s));
+        row.insert("attempt".into(), json!(f.attempt));
+        for (name, &v) in r.outputs.iter().zip(&f.outputs) {
+            row.insert(name.clone(), number(v));
+        }
+        println!("{}", serde_json::Value::Object(row));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -316,6 +316,10 @@ fn read_claim(path: &Path) -> std::io::Result<Option<Claim>> {
 /// Every claim in a claims folder (skipping markers and temporary files), for `uq status`.
 pub fn read_all(dir: &Path) -> anyhow::Result<Vec<Claim>> {
     let mut out = Vec::new();
+    // A folder copied without its claims (as results/ commits them) has no claim.
+    if !dir.exists() {
+        return Ok(out);
+    }
     for entry in fs::read_dir(dir)? {
         let entry = entry?;
         let name = entry.file_name();
