@@ -125,7 +125,7 @@ PY
     note="uq's span"
   elif [ "$span" != fixed ]; then
     read -r t_fill t_open <<< "$(python3 -c "import sys; f, d = map(float, sys.argv[1].split(',')); print(f, d - float(sys.argv[2]))" "$span" "$t_lift")"
-    note="fixed $t_fill + $t_lift + $t_open s"
+    note=$(printf 'fixed %.4g + %g + %.4g s' "$t_fill" "$t_lift" "$t_open")
   else
     note="fixed time"
   fi
