@@ -213,21 +213,35 @@ impl Sums {
     }
 }
 
-/// The pair loop's state: the particle arrays, the list's, the sums, and the row whose force
-/// and torque are being summed (added to the particle when the list moves past the row, as a
-/// row-by-row loop would: the same additions in the same order).
-struct PairLoop<'a, const ROLLING: bool> {
+/// What the pair and the wall loops share: the particle arrays, the list's physics, springs and
+/// rolling springs, the law, and the sums.
+struct LoopState<'a, const ROLLING: bool> {
     p: &'a PairState<'a>,
     force: &'a mut [Vec3],
     torque: &'a mut [Vec3],
     phys: &'a [PairPhysics],
     hist: &'a mut [super::contact_history::TangentialState],
-    /// The pairs' rolling springs when `ROLLING` (else empty and never touched).
+    /// The entries' rolling springs when `ROLLING` (else empty and never touched).
     roll: &'a mut [Vec3],
     law: &'a PairLaw,
     dt: f64,
     sums: Sums,
     impulses: &'a mut Vec<(u32, Vec3)>,
+}
+
+impl<const ROLLING: bool> LoopState<'_, ROLLING> {
+    /// Entry `k` no longer touches: its tangential spring's energy is lost.
+    #[inline(always)]
+    fn lose_spring(&mut self, k: usize) {
+        self.sums.friction_dissipation += separate(self.law.r_k * self.phys[k].kn, &mut self.hist[k]);
+    }
+}
+
+/// The pair loop's state, and the row whose force and torque are being summed (added to the
+/// particle when the list moves past the row, as a row-by-row loop would: the same additions in
+/// the same order).
+struct PairLoop<'a, const ROLLING: bool> {
+    s: LoopState<'a, ROLLING>,
     row: usize,
     fi: Vec3,
     ti: Vec3,
@@ -237,7 +251,7 @@ impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
     /// The law for a group of found pairs, then their forces, torques and sums in list order.
     #[inline(always)]
     fn evaluate_group(&mut self, found: &Found, g: usize, count: usize) {
-        let p = self.p;
+        let p = self.s.p;
         let (ie, je) = (|l: usize| found.body(0, g, l), |l: usize| found.body(1, g, l));
         let d = Vec3s { x: found.lanes(0, g), y: found.lanes(1, g), z: found.lanes(2, g) };
         let (nrm, s) = touching_spheres(d, found.lanes(3, g), found.lanes(4, g));
@@ -251,23 +265,23 @@ impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
         let vc = Vec3s::from_fn(|l| p.velocity[ie(l)]) - Vec3s::from_fn(|l| p.velocity[je(l)]) + (wi.scale(li) + wj.scale(lj)).cross(nrm);
         let approach = (Vec3s::from_fn(|l| p.velocity_predicted[ie(l)]) - Vec3s::from_fn(|l| p.velocity_predicted[je(l)])).dot(nrm);
         let k = |l: usize| found.entry[g + l];
-        let c = law_lanes(self.law, |l| self.phys[k(l)]);
-        let mut st = SpringLanes::from_fn(|l| self.hist[k(l)]);
-        let out = evaluate_lanes(nrm, s, vc, approach, self.dt, &c, &mut st);
+        let c = law_lanes(self.s.law, |l| self.s.phys[k(l)]);
+        let mut st = SpringLanes::from_fn(|l| self.s.hist[k(l)]);
+        let out = evaluate_lanes(nrm, s, vc, approach, self.s.dt, &c, &mut st);
         let ratio = s * lanes(&|l| p.inv_radius[ie(l)]).max(lanes(&|l| p.inv_radius[je(l)]));
         // Torques `a_i x F` and `a_j x (-F)`: both along `n x F`.
         let nxf = nrm.cross(out.force);
         let (ti, tj) = (nxf.scale(li), nxf.scale(lj));
         for l in 0..count {
             let (k, i, j) = (k(l), ie(l), je(l));
-            self.hist[k] = st.get(l);
-            self.sums.normal_dissipation += out.normal_dissipation.0[l];
-            self.sums.friction_dissipation += out.friction_dissipation.0[l];
-            self.sums.max_ratio = self.sums.max_ratio.max(ratio.0[l]);
+            self.s.hist[k] = st.get(l);
+            self.s.sums.normal_dissipation += out.normal_dissipation.0[l];
+            self.s.sums.friction_dissipation += out.friction_dissipation.0[l];
+            self.s.sums.max_ratio = self.s.sums.max_ratio.max(ratio.0[l]);
             let impulse = nrm.get(l) * out.onset.0[l];
             if impulse != Vec3::ZERO {
-                self.impulses.push((i as u32, impulse));
-                self.impulses.push((j as u32, -impulse));
+                self.s.impulses.push((i as u32, impulse));
+                self.s.impulses.push((j as u32, -impulse));
             }
             if i != self.row {
                 self.end_row();
@@ -276,14 +290,14 @@ impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
             let f = out.force.get(l);
             self.fi += f;
             self.ti += ti.get(l);
-            self.force[j] -= f;
-            self.torque[j] += tj.get(l);
+            self.s.force[j] -= f;
+            self.s.torque[j] += tj.get(l);
             if ROLLING {
-                let c = pair_rolling(self.law, self.phys[k].kn, p, i, j);
-                let r = rolling_resistance::evaluate(nrm.get(l), p.angular_velocity[i] - p.angular_velocity[j], out.normal_force.0[l], self.dt, &c, &mut self.roll[k]);
+                let c = pair_rolling(self.s.law, self.s.phys[k].kn, p, i, j);
+                let r = rolling_resistance::evaluate(nrm.get(l), p.angular_velocity[i] - p.angular_velocity[j], out.normal_force.0[l], self.s.dt, &c, &mut self.s.roll[k]);
                 self.ti += r.torque;
-                self.torque[j] -= r.torque;
-                self.sums.rolling_dissipation += r.dissipation;
+                self.s.torque[j] -= r.torque;
+                self.s.sums.rolling_dissipation += r.dissipation;
             }
         }
     }
@@ -293,9 +307,9 @@ impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
     /// instructions: not kept.)
     #[inline(always)]
     fn end_row(&mut self) {
-        if self.row < self.force.len() {
-            self.force[self.row] += self.fi;
-            self.torque[self.row] += self.ti;
+        if self.row < self.s.force.len() {
+            self.s.force[self.row] += self.fi;
+            self.s.torque[self.row] += self.ti;
         }
         (self.fi, self.ti) = (Vec3::ZERO, Vec3::ZERO);
     }
@@ -303,9 +317,9 @@ impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
     /// Entry `k` of row `i` no longer touches: the spring's energy is lost.
     #[inline(always)]
     fn separate(&mut self, k: usize, i: usize, j: usize) {
-        self.sums.friction_dissipation += separate(self.law.r_k * self.phys[k].kn, &mut self.hist[k]);
+        self.s.lose_spring(k);
         if ROLLING {
-            self.sums.rolling_dissipation += rolling_resistance::separate(pair_rolling(self.law, self.phys[k].kn, self.p, i, j).kr, &mut self.roll[k]);
+            self.s.sums.rolling_dissipation += rolling_resistance::separate(pair_rolling(self.s.law, self.s.phys[k].kn, self.s.p, i, j).kr, &mut self.s.roll[k]);
         }
     }
 }
@@ -337,7 +351,8 @@ fn pair_kernel<const ROLLING: bool>(
 ) {
     let n = p.position.len();
     // The pair loop's sums start from zero (the tally's are added at the end), as they always have.
-    let mut lp = PairLoop::<ROLLING> { p, force, torque, phys, hist, roll, law, dt, sums: Sums::default(), impulses: &mut tally.impulses, row: usize::MAX, fi: Vec3::ZERO, ti: Vec3::ZERO };
+    let s = LoopState { p, force, torque, phys, hist, roll, law, dt, sums: Sums::default(), impulses: &mut tally.impulses };
+    let mut lp = PairLoop::<ROLLING> { s, row: usize::MAX, fi: Vec3::ZERO, ti: Vec3::ZERO };
     let found = Found::of(&mut tally.found);
     // The filter runs until it has found CHUNK touching pairs or meets a contact that ended
     // (whose lost energy is summed after the contacts before it); then the law takes them.
@@ -354,7 +369,7 @@ fn pair_kernel<const ROLLING: bool>(
                 let d = p.position[j] - xi;
                 let d2 = d.norm2();
                 if d2 > cut * cut {
-                    if lp.hist[k].touching {
+                    if lp.s.hist[k].touching {
                         ended = Some((k, i, j));
                         break 'filter;
                     }
@@ -377,7 +392,7 @@ fn pair_kernel<const ROLLING: bool>(
         }
     }
     lp.end_row();
-    let sums = lp.sums;
+    let sums = lp.s.sums;
     tally.normal_dissipation += sums.normal_dissipation;
     tally.friction_dissipation += sums.friction_dissipation;
     if ROLLING {
@@ -422,25 +437,16 @@ impl<const ROLLING: bool> WithContact for WallPass<'_, ROLLING> {
 
 /// One wall's loop state (as [`PairLoop`], without rows: every entry acts on one particle).
 struct WallLoop<'a, const ROLLING: bool> {
-    p: &'a PairState<'a>,
-    force: &'a mut [Vec3],
-    torque: &'a mut [Vec3],
-    phys: &'a [PairPhysics],
-    hist: &'a mut [super::contact_history::TangentialState],
-    roll: &'a mut [Vec3],
-    law: &'a PairLaw,
+    s: LoopState<'a, ROLLING>,
     /// The wall's velocity.
     vw: Vec3,
-    dt: f64,
-    sums: Sums,
-    impulses: &'a mut Vec<(u32, Vec3)>,
 }
 
 impl<const ROLLING: bool> WallLoop<'_, ROLLING> {
     /// The law for a group of found contacts, then their forces, torques and sums in list order.
     #[inline(always)]
     fn evaluate_group(&mut self, found: &Found, g: usize, count: usize) {
-        let p = self.p;
+        let p = self.s.p;
         let ie = |l: usize| found.body(0, g, l);
         let nrm = Vec3s { x: found.lanes(0, g), y: found.lanes(1, g), z: found.lanes(2, g) };
         let s = found.lanes(3, g);
@@ -449,46 +455,46 @@ impl<const ROLLING: bool> WallLoop<'_, ROLLING> {
         let vc = Vec3s::from_fn(|l| p.velocity[ie(l)]) + Vec3s::from_fn(|l| p.angular_velocity[ie(l)]).cross(a) - vw;
         let approach = (Vec3s::from_fn(|l| p.velocity_predicted[ie(l)]) - vw).dot(nrm);
         let k = |l: usize| found.entry[g + l];
-        let c = law_lanes(self.law, |l| self.phys[k(l)]);
-        let mut st = SpringLanes::from_fn(|l| self.hist[k(l)]);
-        let out = evaluate_lanes(nrm, s, vc, approach, self.dt, &c, &mut st);
-        let work = out.force.dot(vw) * Lanes::splat(self.dt);
+        let c = law_lanes(self.s.law, |l| self.s.phys[k(l)]);
+        let mut st = SpringLanes::from_fn(|l| self.s.hist[k(l)]);
+        let out = evaluate_lanes(nrm, s, vc, approach, self.s.dt, &c, &mut st);
+        let work = out.force.dot(vw) * Lanes::splat(self.s.dt);
         let ratio = s * Lanes(std::array::from_fn(|l| p.inv_radius[ie(l)]));
         let torque = a.cross(out.force);
         for l in 0..count {
             let (k, i) = (k(l), ie(l));
-            self.hist[k] = st.get(l);
-            self.sums.normal_dissipation += out.normal_dissipation.0[l];
-            self.sums.friction_dissipation += out.friction_dissipation.0[l];
-            self.sums.wall_work += work.0[l];
-            self.sums.max_ratio = self.sums.max_ratio.max(ratio.0[l]);
+            self.s.hist[k] = st.get(l);
+            self.s.sums.normal_dissipation += out.normal_dissipation.0[l];
+            self.s.sums.friction_dissipation += out.friction_dissipation.0[l];
+            self.s.sums.wall_work += work.0[l];
+            self.s.sums.max_ratio = self.s.sums.max_ratio.max(ratio.0[l]);
             let impulse = nrm.get(l) * out.onset.0[l];
             if impulse != Vec3::ZERO {
-                self.impulses.push((i as u32, impulse));
+                self.s.impulses.push((i as u32, impulse));
             }
-            self.force[i] += out.force.get(l);
-            self.torque[i] += torque.get(l);
+            self.s.force[i] += out.force.get(l);
+            self.s.torque[i] += torque.get(l);
             if ROLLING {
                 // A wall does not rotate: the relative rotation is the particle's own.
-                let c = self.rolling(self.phys[k].kn, i);
-                let r = rolling_resistance::evaluate(nrm.get(l), p.angular_velocity[i], out.normal_force.0[l], self.dt, &c, &mut self.roll[k]);
-                self.torque[i] += r.torque;
-                self.sums.rolling_dissipation += r.dissipation;
+                let c = self.rolling(self.s.phys[k].kn, i);
+                let r = rolling_resistance::evaluate(nrm.get(l), p.angular_velocity[i], out.normal_force.0[l], self.s.dt, &c, &mut self.s.roll[k]);
+                self.s.torque[i] += r.torque;
+                self.s.sums.rolling_dissipation += r.dissipation;
             }
         }
     }
 
     #[inline(always)]
     fn rolling(&self, kn: f64, i: usize) -> RollingCoefficients {
-        rolling_resistance::pw_coefficients(self.law.mu_r, self.law.eta_r, kn, self.p.radius[i], self.p.mass[i], self.p.inertia[i])
+        rolling_resistance::pw_coefficients(self.s.law.mu_r, self.s.law.eta_r, kn, self.s.p.radius[i], self.s.p.mass[i], self.s.p.inertia[i])
     }
 
     /// Entry `k` (particle `i`) no longer touches: the spring's energy is lost.
     #[inline(always)]
     fn separate(&mut self, k: usize, i: usize) {
-        self.sums.friction_dissipation += separate(self.law.r_k * self.phys[k].kn, &mut self.hist[k]);
+        self.s.lose_spring(k);
         if ROLLING {
-            self.sums.rolling_dissipation += rolling_resistance::separate(self.rolling(self.phys[k].kn, i).kr, &mut self.roll[k]);
+            self.s.sums.rolling_dissipation += rolling_resistance::separate(self.rolling(self.s.phys[k].kn, i).kr, &mut self.s.roll[k]);
         }
     }
 }
@@ -516,7 +522,7 @@ fn wall_kernel<const ROLLING: bool>(
     let hist = &mut nl.wall_hist[entries.clone()];
     let roll: &mut [Vec3] = if ROLLING { &mut nl.wall_roll[entries] } else { &mut [] };
     let sums = Sums::of(tally);
-    let mut lp = WallLoop::<ROLLING> { p: &state, force, torque, phys, hist, roll, law, vw: wall.velocity, dt, sums, impulses: &mut tally.impulses };
+    let mut lp = WallLoop::<ROLLING> { s: LoopState { p: &state, force, torque, phys, hist, roll, law, dt, sums, impulses: &mut tally.impulses }, vw: wall.velocity };
     let found = Found::of(&mut tally.found);
     let mut k = 0;
     while k < particles.len() {
@@ -525,7 +531,7 @@ fn wall_kernel<const ROLLING: bool>(
         while k < particles.len() {
             let i = particles[k] as usize;
             let Some(c) = contact(state.position[i], state.radius[i]) else {
-                if lp.hist[k].touching {
+                if lp.s.hist[k].touching {
                     ended = Some((k, i));
                     break;
                 }
@@ -546,7 +552,7 @@ fn wall_kernel<const ROLLING: bool>(
             k = k_end + 1;
         }
     }
-    let sums = lp.sums;
+    let sums = lp.s.sums;
     sums.store(tally);
 }
 
