@@ -189,7 +189,11 @@ fn box_contact(
     if dist2 > r * r {
         return None;
     }
-    let dist = dist2.sqrt();
+    // On a face one offset is non-zero and the others are +0, so the distance is that offset's
+    // size: `sqrt(x * x) == |x|` exactly in binary floating point (short of underflow below
+    // 1e-154 m), the same bits without the square root, the wall loops' slowest instruction.
+    let face = (diff[0] == 0.0) as u32 + (diff[1] == 0.0) as u32 + (diff[2] == 0.0) as u32 == 2;
+    let dist = if face { (diff[0] + diff[1] + diff[2]).abs() } else { dist2.sqrt() };
     let normal = to_world(diff) * (1.0 / dist);
     Some((Contact { normal, overlap: r - dist }, Some((p, diff))))
 }
@@ -197,6 +201,38 @@ fn box_contact(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The face shortcut of [`box_contact`] rests on `sqrt(x * x) == |x|` for every `x` whose
+    /// square neither underflows nor overflows: checked on 10^6 values spread over those
+    /// exponents, and on face contacts against the square root taken as before.
+    #[test]
+    fn face_distance_is_the_square_root() {
+        let mut state = 0x9e3779b97f4a7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..1_000_000 {
+            let mantissa = 1.0 + (next() >> 11) as f64 / (1u64 << 53) as f64;
+            let x = mantissa * 2f64.powi((next() % 1000) as i32 - 500);
+            assert_eq!((x * x).sqrt(), x, "{x:e}");
+        }
+        let wall = Wall::rectangle(Vec3::new(0.0, 0.0, 0.0), Vec3::new(0.2, 0.0, 0.0), Vec3::new(0.0, 0.025, 0.0)).unwrap();
+        let r = 0.005;
+        let mut faces = 0;
+        for _ in 0..100_000 {
+            let u = |v: u64| (v >> 11) as f64 / (1u64 << 53) as f64;
+            let x = Vec3::new(0.2 * u(next()), 0.025 * u(next()), (2.0 * u(next()) - 1.0) * r);
+            let Some((c, Some((_, diff)))) = wall_contact(&wall, x, r) else { continue };
+            let dist = (diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2]).sqrt();
+            assert_eq!(c.overlap, r - dist, "{x:?}");
+            assert_eq!(c.normal, wall.axes[2] * (diff[2] * (1.0 / dist)), "{x:?}");
+            faces += 1;
+        }
+        assert!(faces > 90_000, "only {faces} face contacts");
+    }
 
     /// The aligned path is the general one with the zero terms left out: on a grid of sphere
     /// centres around aligned walls (faces, edges, corners, inside a cuboid, apart) both give

@@ -272,6 +272,8 @@ impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
         // Torques `a_i x F` and `a_j x (-F)`: both along `n x F`.
         let nxf = nrm.cross(out.force);
         let (ti, tj) = (nxf.scale(li), nxf.scale(lj));
+        // Contacts are born in few steps: one test per group spares every lane its impulse.
+        let born = out.onset.0.iter().any(|&o| o != 0.0);
         for l in 0..count {
             let (k, i, j) = (k(l), ie(l), je(l));
             self.s.hist[k] = st.get(l);
@@ -279,7 +281,7 @@ impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
             self.s.sums.friction_dissipation += out.friction_dissipation.0[l];
             self.s.sums.max_ratio = self.s.sums.max_ratio.max(ratio.0[l]);
             let impulse = nrm.get(l) * out.onset.0[l];
-            if impulse != Vec3::ZERO {
+            if born && impulse != Vec3::ZERO {
                 self.s.impulses.push((i as u32, impulse));
                 self.s.impulses.push((j as u32, -impulse));
             }
@@ -331,6 +333,53 @@ fn law_lanes(law: &PairLaw, phys: impl Fn(usize) -> PairPhysics) -> LawLanes<WID
     LawLanes { kn, cn: Lanes(std::array::from_fn(|l| phys(l).cn)), ks: Lanes::splat(law.r_k) * kn, mu_s: Lanes::splat(law.mu_s), mu_d: Lanes::splat(law.mu_d) }
 }
 
+/// The pair loop's filter: from row `i`, entry `k` on, collects the touching pairs into `found`
+/// until it holds [`CHUNK`] or an entry whose contact ended is met (returned as `(k, i, j)`, with
+/// the cursor left on it); `(i, k)` is left where the scan stopped.
+/// Out of line: inlined in the kernel, its cursor and pointers lived on the stack, reloaded in
+/// every iteration, because the law's lanes need every register (measured: see
+/// docs/performance.md).
+#[inline(never)]
+fn filter_pairs(
+    position: &[Vec3],
+    radius: &[f64],
+    row_start: &[u32],
+    nbr: &[u32],
+    hist: &[super::contact_history::TangentialState],
+    (i_cursor, k_cursor): (&mut usize, &mut usize),
+    found: &mut Found,
+) -> Option<(usize, usize, usize)> {
+    let n = position.len();
+    let radius = &radius[..n];
+    let hist = &hist[..nbr.len()];
+    let (mut i, mut k) = (*i_cursor, *k_cursor);
+    let mut ended = None;
+    'filter: while i < n {
+        let xi = position[i];
+        let ri = radius[i];
+        let end = row_start[i + 1] as usize;
+        while k < end {
+            let j = nbr[k] as usize;
+            let cut = ri + radius[j];
+            let d = position[j] - xi;
+            let d2 = d.norm2();
+            if d2 > cut * cut {
+                if hist[k].touching {
+                    ended = Some((k, i, j));
+                    break 'filter;
+                }
+            } else if found.push(k, i, j, [d.x, d.y, d.z, d2, cut]) {
+                k += 1;
+                break 'filter;
+            }
+            k += 1;
+        }
+        i += 1;
+    }
+    (*i_cursor, *k_cursor) = (i, k);
+    ended
+}
+
 /// `roll`: the pairs' rolling springs when `ROLLING` (else empty and never touched).
 /// Inlined into its caller, where every particle slice is visibly of one length (one bounds
 /// check on `j` serves them all); an out-of-line instance loses that and runs ~10 % slower.
@@ -358,29 +407,7 @@ fn pair_kernel<const ROLLING: bool>(
     // (whose lost energy is summed after the contacts before it); then the law takes them.
     let (mut i, mut k) = (0, row_start.first().map_or(0, |&k| k as usize));
     while i < n {
-        let mut ended = None;
-        'filter: while i < n {
-            let xi = p.position[i];
-            let ri = p.radius[i];
-            let end = row_start[i + 1] as usize;
-            while k < end {
-                let j = nbr[k] as usize;
-                let cut = ri + p.radius[j];
-                let d = p.position[j] - xi;
-                let d2 = d.norm2();
-                if d2 > cut * cut {
-                    if lp.s.hist[k].touching {
-                        ended = Some((k, i, j));
-                        break 'filter;
-                    }
-                } else if found.push(k, i, j, [d.x, d.y, d.z, d2, cut]) {
-                    k += 1;
-                    break 'filter;
-                }
-                k += 1;
-            }
-            i += 1;
-        }
+        let ended = filter_pairs(p.position, p.radius, row_start, nbr, lp.s.hist, (&mut i, &mut k), found);
         found.drain(
             // Inlined, or the law leaves the AVX2 copy (+32 % instructions, measured).
             #[inline(always)]
@@ -461,6 +488,8 @@ impl<const ROLLING: bool> WallLoop<'_, ROLLING> {
         let work = out.force.dot(vw) * Lanes::splat(self.s.dt);
         let ratio = s * Lanes(std::array::from_fn(|l| p.inv_radius[ie(l)]));
         let torque = a.cross(out.force);
+        // Contacts are born in few steps: one test per group spares every lane its impulse.
+        let born = out.onset.0.iter().any(|&o| o != 0.0);
         for l in 0..count {
             let (k, i) = (k(l), ie(l));
             self.s.hist[k] = st.get(l);
@@ -469,7 +498,7 @@ impl<const ROLLING: bool> WallLoop<'_, ROLLING> {
             self.s.sums.wall_work += work.0[l];
             self.s.sums.max_ratio = self.s.sums.max_ratio.max(ratio.0[l]);
             let impulse = nrm.get(l) * out.onset.0[l];
-            if impulse != Vec3::ZERO {
+            if born && impulse != Vec3::ZERO {
                 self.s.impulses.push((i as u32, impulse));
             }
             self.s.force[i] += out.force.get(l);
