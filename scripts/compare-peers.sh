@@ -9,7 +9,7 @@
 # 3. Checks the physics first: a head-on collision of two spheres in each peer must give the
 #    requested restitution (force clamped at zero) within uq's own tolerance at t_c/20 (1 %);
 #    uq's figure is `uq verify`'s. Exits 1 if a peer fails.
-# 4. Runs uq, LAMMPS, LIGGGHTS alternately (N rounds): uq until the heap rests (its own rule),
+# 4. Runs uq, LAMMPS, LIGGGHTS, uq again, alternately (N rounds): uq until the heap rests (its own rule),
 #    the peers for a fixed time (fill 0.6 s + gate lift 0.5 s + open 1.0 s, issue 7), and prints
 #    particle-steps per CPU second (user + sys of the process: the machine may be shared), the
 #    ratios, the wall time of each whole run and the angle each code measured (the peers' final
@@ -106,8 +106,9 @@ floor_end=$(python3 -c "import sys,tomllib; b=tomllib.load(open(sys.argv[1],'rb'
 results=$out/runs.tsv
 : > "$results"
 timed() { /usr/bin/time -f "%U %S %e" -o "$1" "${@:2}"; }
-for round in $(seq 1 "$rounds"); do
-  d=$out/round$round/uq; mkdir -p "$d"
+# uq's run of a round, into the folder $1, and its row of runs.tsv.
+run_uq() {
+  local d=$1; mkdir -p "$d"
   timed "$d/time" "$UQ" sim "$SCENE" --seed "$seed" --json "${sets[@]}" > "$d/result.json"
   python3 - "$d" uq "$results" <<'PY'
 import json, sys
@@ -119,6 +120,10 @@ r = json.load(open(f"{d}/result.json"))
 reused = (u + s) * r["wall_discharge_s"] / r["wall_s"]
 open(res, "a").write(f"{code}\t{r['particle_steps']:.0f}\t{u + s:.3f}\t{e:.3f}\t{r['angle_deg']}\t{r['status']} after {r['sim_time_s']:.3f} s\t{reused:.3f}\n")
 PY
+}
+for round in $(seq 1 "$rounds"); do
+  d=$out/round$round/uq
+  run_uq "$d"
   if [ "$span" = uq ]; then
     # uq's settle becomes the peers' fill, its discharge their lift + open (the lift as before).
     read -r t_fill t_open <<< "$(python3 -c "import json,sys; r=json.load(open(sys.argv[1])); print(r['sim_settle_s'], max(r['sim_discharge_s'] - float(sys.argv[2]), 0.0))" "$d/result.json" "$t_lift")"
@@ -147,6 +152,9 @@ a = json.load(open(f"{d}/angle.json"))
 open(res, "a").write(f"{code}\t{steps}\t{u + s:.3f}\t{e:.3f}\t{a['angle_deg']}\t{note}\t-\n")
 PY
   done
+  # uq again after the peers: its run is a quarter of the round's time, so a slow or fast spell
+  # of the host weighs on it most; two runs a round, before and after, halve that.
+  run_uq "$out/round$round/uq-after"
 done
 
 python3 - "$results" <<'PY'
@@ -166,13 +174,14 @@ for peer in ("lammps", "liggghts"):
 cpu = {}
 for code, steps, c, wall, angle, note, reused in rows:
     cpu.setdefault(code, []).append(float(c))
-uq_reused = sum(float(r[6]) for r in rows if r[0] == "uq")
+uq_reused = [float(r[6]) for r in rows if r[0] == "uq"]
+mean_cpu = {k: sum(v) / len(v) for k, v in cpu.items()}
 for peer in ("lammps", "liggghts"):
     if peer in cpu:
         how = next(r[5] for r in rows if r[0] == peer)
         how = "run over uq's simulated span" if how == "uq's span" else how.replace("fixed time", "fixed-time") + " run"
-        reuse = f"{sum(cpu[peer]) / uq_reused:.2f}x" if uq_reused > 0 else "-"
-        print(f"time to the answer, {peer} {how} / uq whole run: {sum(cpu[peer]) / sum(cpu['uq']):.2f}x (CPU s); "
+        reuse = f"{mean_cpu[peer] / (sum(uq_reused) / len(uq_reused)):.2f}x" if sum(uq_reused) > 0 else "-"
+        print(f"time to the answer, {peer} {how} / uq whole run: {mean_cpu[peer] / mean_cpu['uq']:.2f}x (CPU s, means per run); "
               f"/ uq with a reused placement (its discharge stage): {reuse}")
 PY
 if [ ${#studies[@]} -gt 0 ]; then

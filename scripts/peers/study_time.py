@@ -10,10 +10,11 @@ answer of a study").
 
 A study's runs are read with `uq status DIR --rows`. uq's cost for a study is not run again: each
 run's settle and discharge particle-steps (counts, the same on any machine) at the settle and
-discharge rates of the uq runs in OUT (particle-steps per CPU second, each stage's CPU seconds
+discharge rates of the uq runs in OUT (two a round, before and after the peers; particle-steps per CPU second, each stage's CPU seconds
 split off by its share of the wall time). A peer's cost is the study's run count times the CPU
 seconds of its run in OUT, which must have been made with the span this script gives.
 """
+import glob
 import json
 import subprocess
 import sys
@@ -43,11 +44,10 @@ def span(uq, folders):
 def rates(out):
     """uq's settle and discharge particle-steps per CPU second over the rounds in `out`."""
     work, cpu = [0.0, 0.0], [0.0, 0.0]
-    with open(f"{out}/runs.tsv") as tsv:
-        n_rounds = sum(1 for line in tsv if line.startswith("uq\t"))
-    for k in range(1, n_rounds + 1):
-        r = json.load(open(f"{out}/round{k}/uq/result.json"))
-        user, system, _ = map(float, open(f"{out}/round{k}/uq/time").read().split()[-3:])
+    # Each round's uq runs: before the peers (`uq`) and after them (`uq-after`).
+    for d in sorted(glob.glob(f"{out}/round*/uq*/")):
+        r = json.load(open(f"{d}result.json"))
+        user, system, _ = map(float, open(f"{d}time").read().split()[-3:])
         share = (r["wall_placement_s"] + r["wall_settle_s"]) / r["wall_s"]
         for stage, (steps, part) in enumerate(zip(stage_steps(r), (share, 1.0 - share))):
             work[stage] += steps
