@@ -338,7 +338,7 @@ fn law_lanes(law: &PairLaw, phys: impl Fn(usize) -> PairPhysics) -> LawLanes<WID
 /// the cursor left on it); `(i, k)` is left where the scan stopped.
 /// Out of line: inlined in the kernel, its cursor and pointers lived on the stack, reloaded in
 /// every iteration, because the law's lanes need every register (measured: see
-/// docs/performance.md).
+/// docs/performance.md). Scalar code, so its one copy serves both [`isa`] copies of the kernel.
 #[inline(never)]
 fn filter_pairs(
     position: &[Vec3],
