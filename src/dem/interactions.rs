@@ -556,6 +556,7 @@ fn wall_kernel<const ROLLING: bool>(
     let mut k = 0;
     while k < particles.len() {
         // As in the pair loop: filter until CHUNK are found or a contact ended, then the law.
+        // (Out of line, as the pair filter is, it measured 4 % slower: docs/performance.md.)
         let mut ended = None;
         while k < particles.len() {
             let i = particles[k] as usize;
