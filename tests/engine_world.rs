@@ -33,6 +33,32 @@ fn clone_and_serde_round_trip_continue_bit_for_bit() {
     assert_eq!(w.energy_ledger(), restored.energy_ledger());
 }
 
+/// `step_n` runs a step's closing kick and the next step's opening half as one pass; stepping one
+/// at a time runs them apart. Exact equality: the pass performs the same operations, so any
+/// difference is a bug, not rounding. 777 steps cross the energy check (every 200 steps, where
+/// the pass is split) and neighbour rebuilds of a loaded pile.
+#[test]
+fn steps_in_one_call_give_the_bits_of_steps_one_at_a_time() {
+    let mut w = bench::pile(300);
+    w.step_n(3000).unwrap();
+    // A few spheres thrown into the others, so that the list is rebuilt on the way.
+    for slot in 0..10 {
+        w.set_velocity(slot, Vec3::new(0.3, 0.2, 1.0));
+    }
+    let mut single = w.clone();
+    let rebuilds = w.counters().neighbour_rebuilds;
+    w.step_n(777).unwrap();
+    for _ in 0..777 {
+        single.step().unwrap();
+    }
+    assert!(w.counters().neighbour_rebuilds > rebuilds, "the steps include a neighbour rebuild");
+    same_state("step_n(777) against step() x 777", &w, &single);
+    assert_eq!(w.energy_ledger(), single.energy_ledger(), "the work of gravity and the dissipation");
+    assert_eq!(w.kinetic_energy_translational(), single.kinetic_energy_translational());
+    assert_eq!(w.kinetic_energy_rotational(), single.kinetic_energy_rotational());
+    assert_eq!(w.steps(), single.steps());
+}
+
 #[test]
 fn moving_wall_advances_by_v_dt_and_can_be_removed() {
     let mut w = World::new(config(), &[ParticleSpec::new(Vec3::new(0.05, 0.01, 0.005), 0.005, 1111.0)]).unwrap();

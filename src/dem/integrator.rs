@@ -1,7 +1,9 @@
 //! Velocity Verlet for translation and rotation (spheres: no orientation is tracked).
 //!
 //! One step: half kick with the forces of the last evaluation and drift (one pass), new forces,
-//! closing half kick.
+//! closing half kick. Between two steps nothing changes the forces, so the closing kick of one
+//! and the opening half of the next can be one pass ([`close_and_open`]): both kicks add the
+//! same `(F/m + g) dt/2`, computed once, and the particles are read once instead of twice.
 //! The new forces see the half-step velocities for the tangential spring increment (that is the
 //! actual displacement of the step) and a predicted end-of-step velocity
 //! `v(t+dt/2) + a(t) dt/2` for the normal dashpot: with the half-step velocity alone (as LAMMPS
@@ -44,6 +46,51 @@ fn kick_drift_loop(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]
         max_d2 = max_d2.max((xi - reference[i]).norm2());
     }
     (max_d2, momentum)
+}
+
+/// The closing kick of a step and the opening half of the next as one pass, the same operations
+/// as [`closing_half_kick`] then [`kick_drift`]: returns the kinetic energy at the end of the step
+/// (as `closing_half_kick`), then what `kick_drift` returns.
+pub fn close_and_open(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> ((f64, f64), f64, Vec3) {
+    isa::run(
+        #[inline(always)]
+        || close_and_open_loop(p, gravity, dt, reference),
+    )
+}
+
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn close_and_open_loop(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> ((f64, f64), f64, Vec3) {
+    let half_dt = 0.5 * dt;
+    let (mut ke_t, mut ke_r) = (0.0, 0.0);
+    let mut max_d2 = 0.0f64;
+    let mut momentum = Vec3::ZERO;
+    let n = p.len();
+    let (x, v, vp, w) = (&mut p.position[..n], &mut p.velocity[..n], &mut p.velocity_predicted[..n], &mut p.angular_velocity[..n]);
+    let (f, t, inv_m, inv_i, m, inertia) = (&p.force[..n], &p.torque[..n], &p.inv_mass[..n], &p.inv_inertia[..n], &p.mass[..n], &p.inertia[..n]);
+    let reference = &reference[..n];
+    for i in 0..n {
+        let dv = (f[i] * inv_m[i] + gravity) * half_dt;
+        let dw = t[i] * (inv_i[i] * half_dt);
+        let (v_end, w_end) = (v[i] + dv, w[i] + dw);
+        ke_t += m[i] * v_end.norm2();
+        ke_r += inertia[i] * w_end.norm2();
+        let vi = v_end + dv;
+        v[i] = vi;
+        w[i] = w_end + dw;
+        let xi = x[i] + vi * dt;
+        x[i] = xi;
+        vp[i] = vi + dv;
+        momentum += vi * m[i];
+        // Not `f64::max`: its NaN rule (a compare and a blend) sat on the loop's carried chain;
+        // the result is the same, as a NaN displacement is skipped either way (measured 0.3-0.8 %
+        // of the whole step faster).
+        let d2 = (xi - reference[i]).norm2();
+        if d2 > max_d2 {
+            max_d2 = d2;
+        }
+    }
+    ((0.5 * ke_t, 0.5 * ke_r), max_d2, momentum)
 }
 
 /// The closing kick of a step: `v += (F/m + g) dt/2`, `w += T/I dt/2` with the new forces;

@@ -3,7 +3,8 @@
 //! 2. walls advance by `v dt`;
 //! 3. the neighbour list is rebuilt if a particle or wall moved more than half the skin;
 //! 4. particle-particle forces, then particle-wall forces (one contact law);
-//! 5. half kick with the new forces (kinetic energy comes out of it for free);
+//! 5. half kick with the new forces (kinetic energy comes out of it for free), in one pass with
+//!    the next step's 1. when [`World::step_n`] goes on;
 //! 6. guards: non-finite state, overlap ratio, and every so often the energy balance.
 //!
 //! The world is a pure value: `Clone`, and `Serialize`/`Deserialize` with its contact history,
@@ -22,6 +23,13 @@ use super::walls::{Wall, WallId};
 use crate::error::InputError;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
+
+/// Adds the time since `*t` to `stage` and moves `*t` to now (one clock read per stage).
+fn lap(t: &mut Instant, stage: &mut std::time::Duration) {
+    let now = Instant::now();
+    *stage += now - *t;
+    *t = now;
+}
 
 /// Everything a world is built from besides its particles and walls.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -292,63 +300,86 @@ impl World {
 
     /// Advances one time step. On `Err` the run is over: its state is not a result.
     pub fn step(&mut self) -> Result<(), Unstable> {
-        let dt = self.timing.dt;
-        let g = self.config.gravity;
-        let t0 = Instant::now();
-        let (max_d2, momentum) = integrator::kick_drift(&mut self.particles, g, dt, &self.nl.reference);
-        self.ledger.gravity_work += dt * g.dot(momentum);
-        let t1 = Instant::now();
-        self.counters.integrate += t1 - t0;
-        if !momentum.is_finite() {
-            return Err(self.unstable("non-finite particle velocity".into()));
-        }
-
-        for w in self.walls.iter_mut().flatten() {
-            if w.velocity != Vec3::ZERO {
-                w.centre += w.velocity * dt;
-            }
-        }
-        let t2 = Instant::now();
-        self.counters.walls += t2 - t1;
-
-        let half_skin = 0.5 * self.nl.skin();
-        if self.needs_rebuild || max_d2 > half_skin * half_skin || self.nl.walls_moved(&self.walls) {
-            self.rebuild(None);
-        }
-        let t3 = Instant::now();
-        self.counters.neighbour += t3 - t2;
-
-        let mut tally = std::mem::take(&mut self.tally);
-        tally.reset();
-        interactions::particle_pairs(&mut self.particles, &mut self.nl, &self.materials, dt, &mut tally);
-        let t4 = Instant::now();
-        self.counters.force += t4 - t3;
-        interactions::wall_pairs(&mut self.particles, &mut self.nl, &self.walls, &self.materials, dt, &mut tally);
-        let t5 = Instant::now();
-        self.counters.walls += t5 - t4;
-
-        for &(i, j) in &tally.impulses {
-            let i = i as usize;
-            self.particles.velocity[i] += j * self.particles.inv_mass[i];
-        }
-        self.kinetic = integrator::closing_half_kick(&mut self.particles, g, 0.5 * dt);
-        let t6 = Instant::now();
-        self.counters.integrate += t6 - t5;
-
-        self.time += dt;
-        self.counters.steps += 1;
-        self.counters.particle_steps += self.particles.len() as u64;
-        self.book(&tally);
-        self.tally = tally;
-        let result = self.guard();
-        self.counters.guards += t6.elapsed();
-        result
+        self.step_n(1)
     }
 
-    /// Advances `n` steps, stopping at the first failure.
+    /// Advances `n` steps, stopping at the first failure (whose state is not a result).
+    /// Inside the call the closing kick of a step and the opening half of the next are one pass
+    /// ([`integrator::close_and_open`]; the same numbers as stepping one at a time), except before
+    /// the guards check the energy balance, which needs the positions at the end of the step.
     pub fn step_n(&mut self, n: u64) -> Result<(), Unstable> {
-        for _ in 0..n {
-            self.step()?;
+        let (dt, g) = (self.timing.dt, self.config.gravity);
+        let mut t = Instant::now();
+        // The largest squared displacement since the last rebuild, if this step's opening half
+        // was done by the last step's closing pass.
+        let mut opened = None;
+        for k in 0..n {
+            let max_d2 = match opened.take() {
+                Some(max_d2) => max_d2,
+                None => {
+                    let (max_d2, momentum) = integrator::kick_drift(&mut self.particles, g, dt, &self.nl.reference);
+                    lap(&mut t, &mut self.counters.integrate);
+                    self.opened(momentum)?;
+                    max_d2
+                }
+            };
+
+            for w in self.walls.iter_mut().flatten() {
+                if w.velocity != Vec3::ZERO {
+                    w.centre += w.velocity * dt;
+                }
+            }
+            lap(&mut t, &mut self.counters.walls);
+
+            let half_skin = 0.5 * self.nl.skin();
+            if self.needs_rebuild || max_d2 > half_skin * half_skin || self.nl.walls_moved(&self.walls) {
+                self.rebuild(None);
+            }
+            lap(&mut t, &mut self.counters.neighbour);
+
+            let mut tally = std::mem::take(&mut self.tally);
+            tally.reset();
+            interactions::particle_pairs(&mut self.particles, &mut self.nl, &self.materials, dt, &mut tally);
+            lap(&mut t, &mut self.counters.force);
+            interactions::wall_pairs(&mut self.particles, &mut self.nl, &self.walls, &self.materials, dt, &mut tally);
+            lap(&mut t, &mut self.counters.walls);
+
+            for &(i, j) in &tally.impulses {
+                let i = i as usize;
+                self.particles.velocity[i] += j * self.particles.inv_mass[i];
+            }
+            let fuse = k + 1 < n && (self.counters.steps + 1) % self.config.guards.energy_check_interval != 0;
+            let next = if fuse {
+                let (kinetic, max_d2, momentum) = integrator::close_and_open(&mut self.particles, g, dt, &self.nl.reference);
+                self.kinetic = kinetic;
+                Some((max_d2, momentum))
+            } else {
+                self.kinetic = integrator::closing_half_kick(&mut self.particles, g, 0.5 * dt);
+                None
+            };
+            lap(&mut t, &mut self.counters.integrate);
+
+            self.time += dt;
+            self.counters.steps += 1;
+            self.counters.particle_steps += self.particles.len() as u64;
+            self.book(&tally);
+            self.tally = tally;
+            let result = self.guard();
+            lap(&mut t, &mut self.counters.guards);
+            result?;
+            if let Some((max_d2, momentum)) = next {
+                self.opened(momentum)?;
+                opened = Some(max_d2);
+            }
+        }
+        Ok(())
+    }
+
+    /// Books the work of gravity over the step just opened, whose total momentum is `momentum`.
+    fn opened(&mut self, momentum: Vec3) -> Result<(), Unstable> {
+        self.ledger.gravity_work += self.timing.dt * self.config.gravity.dot(momentum);
+        if !momentum.is_finite() {
+            return Err(self.unstable("non-finite particle velocity".into()));
         }
         Ok(())
     }
