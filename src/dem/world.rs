@@ -303,10 +303,12 @@ impl World {
         self.step_n(1)
     }
 
-    /// Advances `n` steps, stopping at the first failure (whose state is not a result).
+    /// Advances `n` steps, stopping at the first failure.
     /// Inside the call the closing kick of a step and the opening half of the next are one pass
     /// ([`integrator::close_and_open`]; the same numbers as stepping one at a time), except before
     /// the guards check the energy balance, which needs the positions at the end of the step.
+    /// So on `Err` the state may already hold the next step's opening half: it is not a result
+    /// (the error's step and time are those of the step that failed).
     pub fn step_n(&mut self, n: u64) -> Result<(), Unstable> {
         let (dt, g) = (self.timing.dt, self.config.gravity);
         let mut t = Instant::now();
