@@ -20,32 +20,11 @@ use super::vec3::Vec3;
 pub fn kick_drift(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> (f64, Vec3) {
     isa::run(
         #[inline(always)]
-        || kick_drift_loop(p, gravity, dt, reference),
+        || {
+            let (_, max_d2, momentum) = open_loop::<false>(p, gravity, dt, reference);
+            (max_d2, momentum)
+        },
     )
-}
-
-#[inline(always)]
-#[allow(clippy::needless_range_loop)] // one index over several arrays (SoA)
-fn kick_drift_loop(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> (f64, Vec3) {
-    let half_dt = 0.5 * dt;
-    let mut max_d2 = 0.0f64;
-    let mut momentum = Vec3::ZERO;
-    let n = p.len();
-    let (x, v, vp, w) = (&mut p.position[..n], &mut p.velocity[..n], &mut p.velocity_predicted[..n], &mut p.angular_velocity[..n]);
-    let (f, t, inv_m, inv_i, m) = (&p.force[..n], &p.torque[..n], &p.inv_mass[..n], &p.inv_inertia[..n], &p.mass[..n]);
-    let reference = &reference[..n];
-    for i in 0..n {
-        let dv = (f[i] * inv_m[i] + gravity) * half_dt;
-        let vi = v[i] + dv;
-        v[i] = vi;
-        w[i] += t[i] * (inv_i[i] * half_dt);
-        let xi = x[i] + vi * dt;
-        x[i] = xi;
-        vp[i] = vi + dv;
-        momentum += vi * m[i];
-        max_d2 = max_d2.max((xi - reference[i]).norm2());
-    }
-    (max_d2, momentum)
 }
 
 /// The closing kick of a step and the opening half of the next as one pass, the same operations
@@ -54,13 +33,15 @@ fn kick_drift_loop(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]
 pub fn close_and_open(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> ((f64, f64), f64, Vec3) {
     isa::run(
         #[inline(always)]
-        || close_and_open_loop(p, gravity, dt, reference),
+        || open_loop::<true>(p, gravity, dt, reference),
     )
 }
 
+/// The opening half of a step, after the closing kick of the last one if `CLOSE` (which adds
+/// `dv` to the velocity once more and sums the kinetic energy it leaves; else that is zero).
 #[inline(always)]
-#[allow(clippy::needless_range_loop)]
-fn close_and_open_loop(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> ((f64, f64), f64, Vec3) {
+#[allow(clippy::needless_range_loop)] // one index over several arrays (SoA)
+fn open_loop<const CLOSE: bool>(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3]) -> ((f64, f64), f64, Vec3) {
     let half_dt = 0.5 * dt;
     let (mut ke_t, mut ke_r) = (0.0, 0.0);
     let mut max_d2 = 0.0f64;
@@ -72,9 +53,12 @@ fn close_and_open_loop(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[V
     for i in 0..n {
         let dv = (f[i] * inv_m[i] + gravity) * half_dt;
         let dw = t[i] * (inv_i[i] * half_dt);
-        let (v_end, w_end) = (v[i] + dv, w[i] + dw);
-        ke_t += m[i] * v_end.norm2();
-        ke_r += inertia[i] * w_end.norm2();
+        let (mut v_end, mut w_end) = (v[i], w[i]);
+        if CLOSE {
+            (v_end, w_end) = (v_end + dv, w_end + dw);
+            ke_t += m[i] * v_end.norm2();
+            ke_r += inertia[i] * w_end.norm2();
+        }
         let vi = v_end + dv;
         v[i] = vi;
         w[i] = w_end + dw;
