@@ -141,6 +141,10 @@ fn bad_inputs_fail_with_the_field_named() {
     let Err(e) = stages::run(&s, 1, &Control::default(), &mut Quiet) else { panic!("dt above the limit ran") };
     assert_eq!(e.field, "time.dt");
     assert!(e.message.contains("critical"), "{e}");
+
+    let o = run(&ReposeModel::new(tiny()), &[("sleep.speed", -1.0)], 1, None);
+    assert_eq!(o.status, Status::Failed);
+    assert!(o.message.contains("sleep.speed") && o.message.contains("[0, 1000]"), "{}", o.message);
 }
 
 #[test]
@@ -149,4 +153,34 @@ fn a_cancelled_run_stops_with_timeout() {
     let o = stages::run(&tiny(), 1, &Control { deadline: None, cancel: Some(&cancel) }, &mut Quiet).unwrap();
     assert_eq!(o.status, Status::Timeout);
     assert_eq!(o.steps, 0, "stopped before any work");
+}
+
+/// Sleeping in the scene: a run with it rests with a heap, counts its sleeping particle-steps,
+/// and gives bitwise the same discharge whether its fill was settled just now or read back
+/// from the cache (the discharge starts with everyone awake either way). The fill's key has
+/// sleeping in it only when it is on, so the fills of runs without it keep their cache files.
+#[test]
+fn a_run_that_sleeps_rests_and_is_the_same_from_a_cached_fill() {
+    let dir = temp_dir("sleep");
+    let on = [("sleep.speed", 0.01), ("sleep.distance", 5e-6)];
+    let a = run(&ReposeModel::new(tiny()), &on, 7, Some(&dir));
+    assert_eq!(a.status, Status::Ok, "{}", a.message);
+    assert_eq!(a.get("settle_reused"), Some(0.0));
+    let asleep = a.get("asleep_particle_steps").unwrap();
+    assert!(asleep > 0.0 && asleep < a.get("particle_steps").unwrap(), "{asleep}");
+    let b = run(&ReposeModel::new(tiny()), &on, 7, Some(&dir));
+    assert_eq!(b.get("settle_reused"), Some(1.0));
+    assert_eq!(physics(&a), physics(&b));
+
+    // Off (the default): nothing sleeps, and its fill is another cache file than the sleeping one's.
+    let c = run(&ReposeModel::new(tiny()), &[], 7, Some(&dir));
+    assert_eq!(c.get("settle_reused"), Some(0.0));
+    assert_eq!(c.get("asleep_particle_steps"), Some(0.0));
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2);
+    let key = |s: &SceneConfig| serde_json::to_value(stages::FillKey::new(s, 7)).unwrap();
+    assert!(key(&tiny()).get("sleep").is_none(), "a fill without sleeping has the key it always had");
+    let mut sleepy = tiny();
+    sleepy.set("sleep.speed", 0.01).unwrap();
+    assert!(key(&sleepy).get("sleep").is_some());
+    std::fs::remove_dir_all(&dir).unwrap();
 }

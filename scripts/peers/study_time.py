@@ -13,7 +13,13 @@ run's settle and discharge particle-steps (counts, the same on any machine) at t
 discharge rates of the uq runs in OUT (two a round, before and after the peers; particle-steps per CPU second, each stage's CPU seconds
 split off by its share of the wall time). A peer's cost is the study's run count times the CPU
 seconds of its run in OUT, which must have been made with the span this script gives.
+
+A study whose runs slept (`asleep_particle_steps` > 0, docs/scene.md "Sleeping") costs less per
+particle-step than the round's uq runs, which do not sleep, so its rates do not apply: its cost
+is the CPU seconds its rows recorded when it ran (`cpu_s`, measured by the runner), printed for
+every study that has them.
 """
+import math
 import glob
 import json
 import subprocess
@@ -78,12 +84,22 @@ def report(uq, out, folders):
             # its discharge only.
             reused += discharge / discharge_rate + (0.0 if r.get("settle_reused") else settle / settle_rate)
         n, placements = len(runs), len({r["seed_placement"] for r in runs})
+        slept = any((r.get("asleep_particle_steps") or 0) > 0 for r in runs)
+        cpu = [r.get("cpu_s") for r in runs]
+        measured = sum(cpu) if all(c is not None and math.isfinite(c) for c in cpu) else None
         print(f"{folder}: {n} runs, {placements} placements, {sum(1 for r in runs if r.get('settle_reused'))} runs reused "
-              f"a settled placement; uq {fresh:.0f} CPU s with every run from nothing, {reused:.0f} as run")
+              f"a settled placement; uq {fresh:.0f} CPU s with every run from nothing, {reused:.0f} as run"
+              + (" (at the round's rates, which do not apply: its runs slept)" if slept else ""))
+        if measured is not None:
+            print(f"  uq as measured when the study ran: {measured:.0f} CPU s (its rows' cpu_s)")
         for peer, cpus in peer_cpu.items():
             each = sum(cpus) / len(cpus)
-            print(f"  {peer}: {n} fixed-time runs x {each:.1f} CPU s = {n * each:.0f} CPU s; time to the answer "
-                  f"{n * each / fresh:.2f}x from nothing, {n * each / reused:.2f}x as run")
+            line = f"  {peer}: {n} fixed-time runs x {each:.1f} CPU s = {n * each:.0f} CPU s; time to the answer "
+            if not slept:
+                line += f"{n * each / fresh:.2f}x from nothing, {n * each / reused:.2f}x as run"
+            if measured is not None:
+                line += ("; " if not slept else "") + f"{n * each / measured:.2f}x as measured"
+            print(line)
 
 
 if __name__ == "__main__":

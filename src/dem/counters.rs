@@ -10,7 +10,11 @@ pub struct Counters {
     /// Sum over steps of the particle count.
     pub particle_steps: u64,
     pub neighbour_rebuilds: u64,
-    /// Neighbour-list checks, rebuilds and re-sorting.
+    /// Sum over steps of the count of sleeping particles ([`super::sleep`]), which cost only
+    /// the passes over them.
+    #[serde(default)]
+    pub asleep_particle_steps: u64,
+    /// Neighbour-list checks, rebuilds and re-sorting, and the sleep checks.
     pub neighbour: Duration,
     /// Particle-particle contact forces.
     pub force: Duration,

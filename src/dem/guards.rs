@@ -60,13 +60,16 @@ pub struct EnergyLedger {
     /// rolling springs lost at separation (0 without rolling resistance).
     #[serde(default)]
     pub rolling_dissipation: f64,
+    /// Kinetic energy of the particles put to sleep ([`super::sleep`]; 0 without sleeping).
+    #[serde(default)]
+    pub sleep_dissipation: f64,
 }
 
 impl EnergyLedger {
     /// Every dissipation channel summed: the one place a new channel is added, so the balance
     /// check and the scene's reported residual both see it.
     pub fn total_dissipation(&self) -> f64 {
-        self.normal_dissipation + self.friction_dissipation + self.rolling_dissipation
+        self.normal_dissipation + self.friction_dissipation + self.rolling_dissipation + self.sleep_dissipation
     }
 }
 

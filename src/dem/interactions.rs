@@ -4,6 +4,10 @@
 //! Rolling resistance ([`super::rolling_resistance`]) is a compile-time switch of each kernel
 //! (`const ROLLING: bool`), chosen once per evaluation from the contact type's law: a type without
 //! it runs the loop that has no rolling code in it at all.
+//!
+//! Sleeping ([`super::sleep`]) is another such switch (`const SLEEPING: bool`), on only while some
+//! particle sleeps: then a pair of two sleeping particles, and a sleeping particle's wall
+//! contacts, are skipped (their springs kept as they are), and nothing else changes.
 
 use super::contact_geometry::{Contact, WithContact, sphere_sphere, touching_spheres, wall_contact, with_wall_contact};
 use super::contact_law::{LawLanes, SpringLanes, evaluate_lanes, separate};
@@ -45,35 +49,46 @@ impl ForceTally {
 
 /// Particle-particle forces (overwrites `force` and `torque`). `dt` is the spring increment's
 /// step (0: evaluate without advancing the history).
-pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
+pub(crate) fn particle_pairs(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, sleeping: bool, tally: &mut ForceTally) {
     p.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
     p.torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
-    if mat.pp.rolls() {
-        particle_pairs_rolling(p, nl, mat, dt, tally);
+    if mat.pp.rolls() || sleeping {
+        particle_pairs_rolling_or_sleeping(p, nl, mat, dt, sleeping, tally);
     } else {
         isa::run(
             #[inline(always)]
-            || particle_pairs_with::<false>(p, nl, mat, dt, tally),
+            || particle_pairs_with::<false, false>(p, nl, mat, dt, tally),
         );
     }
 }
 
-/// The rolling instance out of line, so that the rolling-free one, inlined above, is laid out
-/// as if it were the only loop (inlined side by side, it cost 0.56 % more instructions).
+/// The rolling and the sleeping instances out of line, so that the plain one, inlined above, is
+/// laid out as if it were the only loop (inlined side by side, rolling cost 0.56 % more
+/// instructions).
 #[inline(never)]
-fn particle_pairs_rolling(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
-    isa::run(
-        #[inline(always)]
-        || particle_pairs_with::<true>(p, nl, mat, dt, tally),
-    );
+fn particle_pairs_rolling_or_sleeping(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, sleeping: bool, tally: &mut ForceTally) {
+    match (mat.pp.rolls(), sleeping) {
+        (true, true) => isa::run(
+            #[inline(always)]
+            || particle_pairs_with::<true, true>(p, nl, mat, dt, tally),
+        ),
+        (true, false) => isa::run(
+            #[inline(always)]
+            || particle_pairs_with::<true, false>(p, nl, mat, dt, tally),
+        ),
+        _ => isa::run(
+            #[inline(always)]
+            || particle_pairs_with::<false, true>(p, nl, mat, dt, tally),
+        ),
+    }
 }
 
 #[inline(always)]
-fn particle_pairs_with<const ROLLING: bool>(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
+fn particle_pairs_with<const ROLLING: bool, const SLEEPING: bool>(p: &mut Particles, nl: &mut NeighbourList, mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
     let (state, force, torque) = PairState::split(p);
     let (row_start, nbr, phys, hist) = (&nl.row_start, &nl.nbr, &nl.phys, &mut nl.hist);
     let roll: &mut [Vec3] = if ROLLING { &mut nl.roll } else { &mut [] };
-    pair_kernel::<ROLLING>(&state, force, torque, row_start, nbr, phys, hist, roll, &mat.pp, dt, tally);
+    pair_kernel::<ROLLING, SLEEPING>(&state, force, torque, row_start, nbr, phys, hist, roll, &mat.pp, dt, tally);
 }
 
 /// The rolling constants of the pair `(i, j)` with normal stiffness `kn`.
@@ -93,6 +108,8 @@ struct PairState<'a> {
     /// Read by the rolling resistance only.
     mass: &'a [f64],
     inertia: &'a [f64],
+    /// Read only while some particle sleeps (then of the particles' length).
+    asleep: &'a [bool],
 }
 
 impl<'a> PairState<'a> {
@@ -111,6 +128,7 @@ impl<'a> PairState<'a> {
             inv_radius: &p.inv_radius[..n],
             mass: &p.mass[..n],
             inertia: &p.inertia[..n],
+            asleep: &p.sleep.asleep,
         };
         (state, &mut p.force[..n], &mut p.torque[..n])
     }
@@ -339,10 +357,13 @@ fn law_lanes(law: &PairLaw, phys: impl Fn(usize) -> PairPhysics) -> LawLanes<WID
 /// Out of line: inlined in the kernel, its cursor and pointers lived on the stack, reloaded in
 /// every iteration, because the law's lanes need every register (measured: see
 /// docs/performance.md). Scalar code, so its one copy serves both [`isa`] copies of the kernel.
+/// With `SLEEPING`, a pair of two sleeping particles is passed over as if it were not listed.
 #[inline(never)]
-fn filter_pairs(
+#[allow(clippy::too_many_arguments)]
+fn filter_pairs<const SLEEPING: bool>(
     position: &[Vec3],
     radius: &[f64],
+    asleep: &[bool],
     row_start: &[u32],
     nbr: &[u32],
     hist: &[super::contact_history::TangentialState],
@@ -351,6 +372,7 @@ fn filter_pairs(
 ) -> Option<(usize, usize, usize)> {
     let n = position.len();
     let radius = &radius[..n];
+    let asleep = if SLEEPING { &asleep[..n] } else { asleep };
     let hist = &hist[..nbr.len()];
     let (mut i, mut k) = (*i_cursor, *k_cursor);
     let mut ended = None;
@@ -358,8 +380,13 @@ fn filter_pairs(
         let xi = position[i];
         let ri = radius[i];
         let end = row_start[i + 1] as usize;
+        let i_asleep = SLEEPING && asleep[i];
         while k < end {
             let j = nbr[k] as usize;
+            if i_asleep && asleep[j] {
+                k += 1;
+                continue;
+            }
             let cut = ri + radius[j];
             let d = position[j] - xi;
             let d2 = d.norm2();
@@ -385,7 +412,7 @@ fn filter_pairs(
 /// check on `j` serves them all); an out-of-line instance loses that and runs ~10 % slower.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn pair_kernel<const ROLLING: bool>(
+fn pair_kernel<const ROLLING: bool, const SLEEPING: bool>(
     p: &PairState,
     force: &mut [Vec3],
     torque: &mut [Vec3],
@@ -407,7 +434,7 @@ fn pair_kernel<const ROLLING: bool>(
     // (whose lost energy is summed after the contacts before it); then the law takes them.
     let (mut i, mut k) = (0, row_start.first().map_or(0, |&k| k as usize));
     while i < n {
-        let ended = filter_pairs(p.position, p.radius, row_start, nbr, lp.s.hist, (&mut i, &mut k), found);
+        let ended = filter_pairs::<SLEEPING>(p.position, p.radius, p.asleep, row_start, nbr, lp.s.hist, (&mut i, &mut k), found);
         found.drain(
             // Inlined, or the law leaves the AVX2 copy (+32 % instructions, measured).
             #[inline(always)]
@@ -429,20 +456,21 @@ fn pair_kernel<const ROLLING: bool>(
 }
 
 /// Particle-wall forces, added to `force` and `torque`.
-pub(crate) fn wall_pairs(p: &mut Particles, nl: &mut NeighbourList, walls: &[Option<Wall>], mat: &MaterialTable, dt: f64, tally: &mut ForceTally) {
+pub(crate) fn wall_pairs(p: &mut Particles, nl: &mut NeighbourList, walls: &[Option<Wall>], mat: &MaterialTable, dt: f64, sleeping: bool, tally: &mut ForceTally) {
     for (w, wall) in walls.iter().enumerate() {
         let Some(wall) = wall else { continue };
         // One loop per geometry, chosen once per wall (the repose box's walls are all aligned).
-        if mat.pw.rolls() {
-            with_wall_contact(wall, WallPass::<true> { p, nl, w, wall, law: &mat.pw, dt, tally });
-        } else {
-            with_wall_contact(wall, WallPass::<false> { p, nl, w, wall, law: &mat.pw, dt, tally });
+        match (mat.pw.rolls(), sleeping) {
+            (true, true) => with_wall_contact(wall, WallPass::<true, true> { p, nl, w, wall, law: &mat.pw, dt, tally }),
+            (true, false) => with_wall_contact(wall, WallPass::<true, false> { p, nl, w, wall, law: &mat.pw, dt, tally }),
+            (false, true) => with_wall_contact(wall, WallPass::<false, true> { p, nl, w, wall, law: &mat.pw, dt, tally }),
+            (false, false) => with_wall_contact(wall, WallPass::<false, false> { p, nl, w, wall, law: &mat.pw, dt, tally }),
         }
     }
 }
 
 /// One wall's force loop, waiting for the wall's contact function.
-struct WallPass<'a, const ROLLING: bool> {
+struct WallPass<'a, const ROLLING: bool, const SLEEPING: bool> {
     p: &'a mut Particles,
     nl: &'a mut NeighbourList,
     w: usize,
@@ -452,12 +480,12 @@ struct WallPass<'a, const ROLLING: bool> {
     tally: &'a mut ForceTally,
 }
 
-impl<const ROLLING: bool> WithContact for WallPass<'_, ROLLING> {
+impl<const ROLLING: bool, const SLEEPING: bool> WithContact for WallPass<'_, ROLLING, SLEEPING> {
     type Output = ();
     fn with(self, contact: impl Fn(Vec3, f64) -> Option<Contact>) {
         isa::run(
             #[inline(always)]
-            || wall_kernel::<ROLLING>(self.p, self.nl, self.w, self.wall, self.law, self.dt, self.tally, contact),
+            || wall_kernel::<ROLLING, SLEEPING>(self.p, self.nl, self.w, self.wall, self.law, self.dt, self.tally, contact),
         );
     }
 }
@@ -534,7 +562,7 @@ impl<const ROLLING: bool> WallLoop<'_, ROLLING> {
 /// same order (the same bits as adding to the tally entry by entry).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn wall_kernel<const ROLLING: bool>(
+fn wall_kernel<const ROLLING: bool, const SLEEPING: bool>(
     p: &mut Particles,
     nl: &mut NeighbourList,
     w: usize,
@@ -553,6 +581,7 @@ fn wall_kernel<const ROLLING: bool>(
     let sums = Sums::of(tally);
     let mut lp = WallLoop::<ROLLING> { s: LoopState { p: &state, force, torque, phys, hist, roll, law, dt, sums, impulses: &mut tally.impulses }, vw: wall.velocity };
     let found = Found::of(&mut tally.found);
+    let asleep = if SLEEPING { &state.asleep[..state.position.len()] } else { state.asleep };
     let mut k = 0;
     while k < particles.len() {
         // As in the pair loop: filter until CHUNK are found or a contact ended, then the law.
@@ -560,6 +589,11 @@ fn wall_kernel<const ROLLING: bool>(
         let mut ended = None;
         while k < particles.len() {
             let i = particles[k] as usize;
+            // Only fixed walls have sleeping particles near them.
+            if SLEEPING && asleep[i] {
+                k += 1;
+                continue;
+            }
             let Some(c) = contact(state.position[i], state.radius[i]) else {
                 if lp.s.hist[k].touching {
                     ended = Some((k, i));

@@ -8,7 +8,8 @@
 //!   [`rolling_resistance`] (the optional rolling torque);
 //! - search: [`neighbour`] (cell grid + Verlet half list with skin, history beside the pairs);
 //! - the step: [`integrator`] (velocity Verlet), [`timestep`] (collision time, critical step),
-//!   [`guards`] (stability), [`counters`] (per-stage timers), [`world`] (the ordered stages);
+//!   [`guards`] (stability), [`counters`] (per-stage timers), [`world`] (the ordered stages),
+//!   [`sleep`] (optional: particles that stay still are frozen until something moves near them);
 //! - [`isa`]: the hot loops compiled for the baseline and for AVX2, chosen at run time.
 //!
 //! Start at [`World::new`] with a [`WorldConfig`] and a slice of [`ParticleSpec`].
@@ -31,6 +32,7 @@ pub mod neighbour;
 pub mod particles;
 pub mod restitution;
 pub mod rolling_resistance;
+pub mod sleep;
 pub mod timestep;
 pub mod vec3;
 pub mod walls;
@@ -41,6 +43,7 @@ pub use guards::{EnergyLedger, GuardSettings, Unstable};
 pub use material::{ContactParams, MaterialTable, Stiffness};
 pub use particles::{ParticleSpec, Particles};
 pub use restitution::DampingRelation;
+pub use sleep::SleepSettings;
 pub use timestep::{TimeStep, Timing};
 pub use vec3::Vec3;
 pub use walls::{Wall, WallId};

@@ -1,6 +1,7 @@
 //! Particle state, structure of arrays: one `Vec` per quantity, indexed by the particle's current
 //! slot. Slots are re-ordered (by neighbour-grid cell) at rebuilds; `id` is the stable identity.
 
+use super::sleep::SleepState;
 use super::vec3::Vec3;
 use crate::error::InputError;
 use serde::{Deserialize, Serialize};
@@ -73,6 +74,9 @@ pub struct Particles {
     pub inertia: Vec<f64>,
     pub inv_inertia: Vec<f64>,
     pub id: Vec<u64>,
+    /// Who sleeps ([`super::sleep`]); empty in a state stored before sleeping existed.
+    #[serde(default)]
+    pub sleep: SleepState,
 }
 
 impl Particles {
@@ -100,10 +104,15 @@ impl Particles {
         self.inertia.push(inertia);
         self.inv_inertia.push(1.0 / inertia);
         self.id.push(id);
+        self.sleep.fit(self.len() - 1);
+        self.sleep.asleep.push(false);
+        self.sleep.still.push(0);
+        self.sleep.anchor.push(s.position);
     }
 
     /// Keeps the slots `order` (new slot k holds old slot `order[k]`), dropping the others.
     pub(crate) fn reorder(&mut self, order: &[u32]) {
+        self.sleep.fit(self.len());
         fn take<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
             let new: Vec<T> = order.iter().map(|&o| v[o as usize]).collect();
             *v = new;
@@ -121,6 +130,9 @@ impl Particles {
         take(&mut self.inertia, order);
         take(&mut self.inv_inertia, order);
         take(&mut self.id, order);
+        take(&mut self.sleep.asleep, order);
+        take(&mut self.sleep.still, order);
+        take(&mut self.sleep.anchor, order);
     }
 
     /// Heap bytes held (capacity, not length).
@@ -139,5 +151,8 @@ impl Particles {
                 + self.inertia.capacity()
                 + self.inv_inertia.capacity()
                 + self.id.capacity())
+            + self.sleep.asleep.capacity()
+            + 4 * self.sleep.still.capacity()
+            + v3 * self.sleep.anchor.capacity()
     }
 }

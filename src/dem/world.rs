@@ -1,7 +1,8 @@
 //! A DEM world and the ordered stages of one time step:
 //! 1. half kick (forces of the last evaluation + gravity), drift; the work of gravity is booked;
 //! 2. walls advance by `v dt`;
-//! 3. the neighbour list is rebuilt if a particle or wall moved more than half the skin;
+//! 3. the neighbour list is rebuilt if a particle or wall moved more than half the skin; if
+//!    sleeping is on, every so often particles fall asleep or wake ([`super::sleep`]);
 //! 4. particle-particle forces, then particle-wall forces (one contact law);
 //! 5. half kick with the new forces (kinetic energy comes out of it for free), in one pass with
 //!    the next step's 1. when [`World::step_n`] goes on;
@@ -17,6 +18,7 @@ use super::interactions::{self, ForceTally};
 use super::material::{ContactParams, MaterialTable};
 use super::neighbour::NeighbourList;
 use super::particles::{ParticleSpec, Particles};
+use super::sleep::{self, SleepSettings};
 use super::timestep::{self, TimeStep, Timing};
 use super::vec3::Vec3;
 use super::walls::{Wall, WallId};
@@ -46,6 +48,9 @@ pub struct WorldConfig {
     pub guards: GuardSettings,
     /// Accept a fixed `dt` above the critical step (only to show the run-time guards at work).
     pub allow_unstable_dt: bool,
+    /// Freeze particles that stay still ([`super::sleep`]); `None` (the default) never does.
+    #[serde(default)]
+    pub sleep: Option<SleepSettings>,
 }
 
 impl WorldConfig {
@@ -59,6 +64,7 @@ impl WorldConfig {
             skin_ratio: 0.2,
             guards: GuardSettings::default(),
             allow_unstable_dt: false,
+            sleep: None,
         }
     }
 
@@ -78,6 +84,9 @@ impl WorldConfig {
         }
         if !(g.energy_tolerance > 0.0) {
             return Err(InputError::new("guards.energy_tolerance", format!("{} is outside the allowed range (0, inf)", g.energy_tolerance)));
+        }
+        if let Some(s) = &self.sleep {
+            s.validate()?;
         }
         Ok(())
     }
@@ -131,9 +140,15 @@ pub struct World {
     overlap_ratio: f64,
     peak_overlap_ratio: f64,
     counters: Counters,
+    /// Particles asleep after the last sleep check (0 without sleeping).
+    #[serde(default)]
+    asleep: usize,
     /// Scratch of the force stage (kept to avoid an allocation per step).
     #[serde(skip)]
     tally: ForceTally,
+    /// Scratch of the sleep check.
+    #[serde(skip)]
+    moving: Vec<bool>,
 }
 
 impl World {
@@ -164,7 +179,9 @@ impl World {
             overlap_ratio: 0.0,
             peak_overlap_ratio: 0.0,
             counters: Counters::default(),
+            asleep: 0,
             tally: ForceTally::default(),
+            moving: Vec::new(),
         };
         world.refresh(None);
         Ok(world)
@@ -191,6 +208,7 @@ impl World {
             self.particles.push(s, id);
         }
         self.next_id += specs.len() as u64;
+        self.wake_all();
         self.refresh(None);
         Ok(ids)
     }
@@ -224,6 +242,7 @@ impl World {
     /// Adds a wall (validated by its constructor) and returns its handle.
     pub fn add_wall(&mut self, wall: Wall) -> WallId {
         self.walls.push(Some(wall));
+        self.wake_all();
         self.refresh(None);
         WallId(self.walls.len() as u32 - 1)
     }
@@ -232,6 +251,7 @@ impl World {
     pub fn remove_wall(&mut self, id: WallId) -> Option<Wall> {
         let w = self.walls.get_mut(id.0 as usize)?.take();
         if w.is_some() {
+            self.wake_all();
             self.refresh(None);
         }
         w
@@ -270,12 +290,14 @@ impl World {
         self.config.pw = pw;
         self.materials = materials;
         self.timing = timing;
+        self.wake_all();
         self.refresh(None);
         Ok(())
     }
 
     pub fn set_gravity(&mut self, g: Vec3) {
         self.config.gravity = g;
+        self.wake_all();
         self.rebaseline();
     }
 
@@ -285,6 +307,7 @@ impl World {
 
     /// Sets the velocity of the particle in `slot`.
     pub fn set_velocity(&mut self, slot: usize, v: Vec3) {
+        self.wake_all();
         self.particles.velocity[slot] = v;
         self.particles.velocity_predicted[slot] = v;
         self.kinetic = self.measure_kinetic();
@@ -293,9 +316,22 @@ impl World {
 
     /// Sets the angular velocity of the particle in `slot`.
     pub fn set_angular_velocity(&mut self, slot: usize, w: Vec3) {
+        self.wake_all();
         self.particles.angular_velocity[slot] = w;
         self.kinetic = self.measure_kinetic();
         self.rebaseline();
+    }
+
+    /// Wakes every sleeping particle (done by every change of particles, walls, gravity or
+    /// parameters except removals: a particle that was removed was moving, or asleep untouched).
+    pub fn wake_all(&mut self) {
+        self.particles.sleep.wake_all();
+        self.asleep = 0;
+    }
+
+    /// Particles asleep now (always 0 without sleeping).
+    pub fn asleep_count(&self) -> usize {
+        self.asleep
     }
 
     /// Advances one time step. On `Err` the run is over: its state is not a result.
@@ -319,7 +355,7 @@ impl World {
             let max_d2 = match opened.take() {
                 Some(max_d2) => max_d2,
                 None => {
-                    let (max_d2, momentum) = integrator::kick_drift(&mut self.particles, g, dt, &self.nl.reference);
+                    let (max_d2, momentum) = integrator::kick_drift(&mut self.particles, g, dt, &self.nl.reference, self.asleep > 0);
                     lap(&mut t, &mut self.counters.integrate);
                     self.opened(momentum)?;
                     max_d2
@@ -337,26 +373,38 @@ impl World {
             if self.needs_rebuild || max_d2 > half_skin * half_skin || self.nl.walls_moved(&self.walls) {
                 self.rebuild(None);
             }
+            if let Some(s) = self.config.sleep
+                && self.counters.steps % s.check_steps == 0
+            {
+                let c = sleep::check(&mut self.particles, &self.nl, &self.walls, &s, dt, &mut self.moving);
+                self.asleep = c.asleep;
+                self.ledger.sleep_dissipation += c.energy;
+            }
             lap(&mut t, &mut self.counters.neighbour);
 
+            let sleeping = self.asleep > 0;
             let mut tally = std::mem::take(&mut self.tally);
             tally.reset();
-            interactions::particle_pairs(&mut self.particles, &mut self.nl, &self.materials, dt, &mut tally);
+            interactions::particle_pairs(&mut self.particles, &mut self.nl, &self.materials, dt, sleeping, &mut tally);
             lap(&mut t, &mut self.counters.force);
-            interactions::wall_pairs(&mut self.particles, &mut self.nl, &self.walls, &self.materials, dt, &mut tally);
+            interactions::wall_pairs(&mut self.particles, &mut self.nl, &self.walls, &self.materials, dt, sleeping, &mut tally);
             lap(&mut t, &mut self.counters.walls);
 
             for &(i, j) in &tally.impulses {
                 let i = i as usize;
+                // A sleeping particle does not move: a contact born with it acts on the other body.
+                if sleeping && self.particles.sleep.asleep[i] {
+                    continue;
+                }
                 self.particles.velocity[i] += j * self.particles.inv_mass[i];
             }
             let fuse = k + 1 < n && (self.counters.steps + 1) % self.config.guards.energy_check_interval != 0;
             let next = if fuse {
-                let (kinetic, max_d2, momentum) = integrator::close_and_open(&mut self.particles, g, dt, &self.nl.reference);
+                let (kinetic, max_d2, momentum) = integrator::close_and_open(&mut self.particles, g, dt, &self.nl.reference, sleeping);
                 self.kinetic = kinetic;
                 Some((max_d2, momentum))
             } else {
-                self.kinetic = integrator::closing_half_kick(&mut self.particles, g, 0.5 * dt);
+                self.kinetic = integrator::closing_half_kick(&mut self.particles, g, 0.5 * dt, sleeping);
                 None
             };
             lap(&mut t, &mut self.counters.integrate);
@@ -364,6 +412,7 @@ impl World {
             self.time += dt;
             self.counters.steps += 1;
             self.counters.particle_steps += self.particles.len() as u64;
+            self.counters.asleep_particle_steps += self.asleep as u64;
             self.book(&tally);
             self.tally = tally;
             let result = self.guard();
@@ -582,9 +631,11 @@ impl World {
     /// history, and restart the energy balance.
     fn refresh(&mut self, keep: Option<&[bool]>) {
         self.rebuild(keep);
+        self.asleep = self.particles.sleep.count();
+        let sleeping = self.asleep > 0;
         let mut tally = ForceTally::default();
-        interactions::particle_pairs(&mut self.particles, &mut self.nl, &self.materials, 0.0, &mut tally);
-        interactions::wall_pairs(&mut self.particles, &mut self.nl, &self.walls, &self.materials, 0.0, &mut tally);
+        interactions::particle_pairs(&mut self.particles, &mut self.nl, &self.materials, 0.0, sleeping, &mut tally);
+        interactions::wall_pairs(&mut self.particles, &mut self.nl, &self.walls, &self.materials, 0.0, sleeping, &mut tally);
         self.overlap_ratio = tally.max_overlap_ratio;
         self.kinetic = self.measure_kinetic();
         self.rebaseline();

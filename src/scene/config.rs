@@ -26,6 +26,9 @@ pub struct SceneConfig {
     pub rest: Rest,
     pub time: Time,
     pub placement: Placement,
+    /// Absent from a file means off (scene files before sleeping existed have no such section).
+    #[serde(default)]
+    pub sleep: Sleep,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -119,6 +122,34 @@ pub struct Placement {
     pub max_attempts: u64,
 }
 
+/// Sleeping ([`crate::dem::sleep`]): particles that stay still are frozen until something
+/// moving comes near them. A numerical setting, off by default: `speed = 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Sleep {
+    /// m/s; a particle slower than this (and whose surface turns slower) is still; 0 is off.
+    pub speed: f64,
+    /// m; ... and within this distance of where its stillness began (0: no such bound).
+    pub distance: f64,
+    /// s a particle must stay still before it sleeps.
+    pub time: f64,
+    /// Steps between checks.
+    pub check_steps: u64,
+}
+
+impl Default for Sleep {
+    fn default() -> Self {
+        Sleep { speed: 0.0, distance: 0.0, time: 0.05, check_steps: 4 }
+    }
+}
+
+impl Sleep {
+    /// The engine's settings, or `None` when off.
+    pub fn settings(&self) -> Option<crate::dem::SleepSettings> {
+        (self.speed > 0.0).then_some(crate::dem::SleepSettings { speed: self.speed, distance: self.distance, time: self.time, check_steps: self.check_steps })
+    }
+}
+
 impl SceneConfig {
     /// The shipped default scene (`studies/scenes/repose-box.toml`).
     pub fn default_scene() -> SceneConfig {
@@ -198,6 +229,12 @@ impl SceneConfig {
         closed("time.gravity", t.gravity, 0.0, 1.0e3)?;
 
         int_range("placement.max_attempts", self.placement.max_attempts, 1, i64::MAX as u64)?;
+
+        let z = &self.sleep;
+        closed("sleep.speed", z.speed, 0.0, 1.0e3)?;
+        closed("sleep.distance", z.distance, 0.0, 1.0e3)?;
+        closed("sleep.time", z.time, 0.0, 1.0e4)?;
+        int_range("sleep.check_steps", z.check_steps, 1, 1_000_000)?;
         Ok(())
     }
 

@@ -104,6 +104,10 @@ pub struct FillKey {
     pub rest: super::config::Rest,
     pub time: super::config::Time,
     pub max_attempts: u64,
+    /// Present only when the fill sleeps, so the keys of fills that do not (all those settled
+    /// before sleeping existed among them) serialise, and digest, as they always have.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sleep: Option<super::config::Sleep>,
 }
 
 impl FillKey {
@@ -124,6 +128,7 @@ impl FillKey {
             rest: s.rest.clone(),
             time: s.time.clone(),
             max_attempts: s.placement.max_attempts,
+            sleep: s.sleep.settings().map(|_| s.sleep),
         }
     }
 
@@ -266,6 +271,8 @@ impl Outcome {
         }
         // Last, so the columns of earlier versions stay a prefix of the row.
         v.extend(EnergyBalance::outputs(self.energy.as_ref()).into_iter().map(|(n, x)| (n.to_string(), x)));
+        // Of `particle_steps`, those of sleeping particles (0 without sleeping).
+        v.push(("asleep_particle_steps".to_string(), self.counters.asleep_particle_steps as f64));
         v
     }
 
@@ -500,6 +507,7 @@ pub fn settle(s: &SceneConfig, seed: u64, ctl: &Control, obs: &mut dyn Observer)
     let mut config = WorldConfig::new(contact_params(s, &pp, s.stiffness.kn_pp), contact_params(s, &pw, s.stiffness.kn_pw));
     config.gravity = Vec3::new(0.0, 0.0, -s.time.gravity);
     config.time_step = time_step(s);
+    config.sleep = s.sleep.settings();
     let mut world = World::new(config, &specs).map_err(scene_field)?;
     for w in &geometry::box_walls(s) {
         add_wall(&mut world, w)?;
@@ -549,6 +557,8 @@ pub fn discharge(s: &SceneConfig, settled: &Settled, reused: bool, ctl: &Control
     }
     let gate = settled.gate;
     world.set_wall_velocity(gate, Vec3::new(0.0, 0.0, s.gate.speed));
+    // The discharge starts awake, whether its fill was settled just now or read back.
+    world.wake_all();
 
     let floor_end = s.floor_end();
     let mut gate_open = Some(gate);
