@@ -72,10 +72,15 @@ fn sleeping_that_never_sleeps_anyone_gives_the_bits_of_sleeping_off() {
     plain.step_n(30_000).unwrap();
     checked.step_n(30_000).unwrap();
     assert_eq!(checked.asleep_count(), 0);
-    assert_eq!(plain.positions(), checked.positions());
-    assert_eq!(plain.velocities(), checked.velocities());
-    assert_eq!(plain.angular_velocities(), checked.angular_velocities());
-    assert_eq!(plain.energy_ledger(), checked.energy_ledger());
+    same_bits("checked but never asleep", &plain, &checked);
+}
+
+fn same_bits(what: &str, a: &World, b: &World) {
+    assert_eq!(a.positions(), b.positions(), "{what}: positions");
+    assert_eq!(a.velocities(), b.velocities(), "{what}: velocities");
+    assert_eq!(a.angular_velocities(), b.angular_velocities(), "{what}: angular velocities");
+    assert_eq!(a.asleep_count(), b.asleep_count(), "{what}: asleep");
+    assert_eq!(a.energy_ledger(), b.energy_ledger(), "{what}: energy ledger");
 }
 
 /// A settled pile with sleeping: nearly every particle asleep, and the pile where the one
@@ -174,12 +179,8 @@ fn a_sleeping_world_stored_and_restored_continues_bit_for_bit() {
     for x in [&mut w, &mut copy, &mut restored] {
         x.step_n(20_000).unwrap();
     }
-    for other in [&copy, &restored] {
-        assert_eq!(w.positions(), other.positions());
-        assert_eq!(w.velocities(), other.velocities());
-        assert_eq!(w.asleep_count(), other.asleep_count());
-        assert_eq!(w.energy_ledger(), other.energy_ledger());
-    }
+    same_bits("clone", &w, &copy);
+    same_bits("serde_json round trip", &w, &restored);
 }
 
 #[test]

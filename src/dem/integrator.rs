@@ -21,17 +21,7 @@ use super::vec3::Vec3;
 /// evaluation). Returns the largest squared displacement from `reference` (the positions at the
 /// last neighbour-list build) and the total momentum `sum m v` used (for the work of gravity).
 pub fn kick_drift(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3], sleeping: bool) -> (f64, Vec3) {
-    let (_, max_d2, momentum) = if sleeping {
-        isa::run(
-            #[inline(always)]
-            || open_loop::<false, true>(p, gravity, dt, reference),
-        )
-    } else {
-        isa::run(
-            #[inline(always)]
-            || open_loop::<false, false>(p, gravity, dt, reference),
-        )
-    };
+    let (_, max_d2, momentum) = open::<false>(p, gravity, dt, reference, sleeping);
     (max_d2, momentum)
 }
 
@@ -39,15 +29,21 @@ pub fn kick_drift(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3],
 /// as [`closing_half_kick`] then [`kick_drift`]: returns the kinetic energy at the end of the step
 /// (as `closing_half_kick`), then what `kick_drift` returns.
 pub fn close_and_open(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3], sleeping: bool) -> ((f64, f64), f64, Vec3) {
+    open::<true>(p, gravity, dt, reference, sleeping)
+}
+
+/// [`open_loop`] in the instruction set [`isa`] chooses, with or without the sleepers' test.
+#[inline(always)]
+fn open<const CLOSE: bool>(p: &mut Particles, gravity: Vec3, dt: f64, reference: &[Vec3], sleeping: bool) -> ((f64, f64), f64, Vec3) {
     if sleeping {
         isa::run(
             #[inline(always)]
-            || open_loop::<true, true>(p, gravity, dt, reference),
+            || open_loop::<CLOSE, true>(p, gravity, dt, reference),
         )
     } else {
         isa::run(
             #[inline(always)]
-            || open_loop::<true, false>(p, gravity, dt, reference),
+            || open_loop::<CLOSE, false>(p, gravity, dt, reference),
         )
     }
 }
