@@ -10,10 +10,6 @@ pub struct Counters {
     /// Sum over steps of the particle count.
     pub particle_steps: u64,
     pub neighbour_rebuilds: u64,
-    /// Sum over steps of the count of sleeping particles ([`super::sleep`]), which cost only
-    /// the passes over them.
-    #[serde(default)]
-    pub asleep_particle_steps: u64,
     /// Neighbour-list checks, rebuilds and re-sorting, and the sleep checks.
     pub neighbour: Duration,
     /// Particle-particle contact forces.
@@ -24,6 +20,11 @@ pub struct Counters {
     pub integrate: Duration,
     /// Stability guards (overlap, energy balance).
     pub guards: Duration,
+    /// Sum over steps of the count of sleeping particles ([`super::sleep`]), which cost only
+    /// the passes over them. Last: a stored world is a MessagePack array, whose earlier fields
+    /// keep their places.
+    #[serde(default)]
+    pub asleep_particle_steps: u64,
 }
 
 impl Counters {
