@@ -11,12 +11,14 @@
 //! (docs/numerics.md).
 //!
 //! The rule, checked every `check_steps` steps before the force evaluation:
-//! - a particle is *still* while its speed and its surface speed `r |w|` are both below `speed`;
+//! - a particle is *still* while its speed and its surface speed `r |w|` are both below `speed`
+//!   and (if `distance` > 0) it stays within `distance` of where its stillness began (its
+//!   anchor): the speed bound passes the heap's elastic jiggle, the distance catches slow creep;
 //! - an awake particle still at every check for `time` falls asleep: its velocity and spin are
 //!   set to zero (their kinetic energy is booked as dissipated) and it stays where it is;
 //! - a sleeping particle wakes when a listed neighbour (one within contact distance plus the
-//!   skin at the last rebuild) is awake and not still, or when it is listed against a moving
-//!   wall; an awake particle listed against a moving wall never falls asleep.
+//!   skin at the last rebuild) is awake and not still at this check, or when it is listed
+//!   against a moving wall; an awake particle listed against a moving wall never falls asleep.
 //!
 //! Waking before the force evaluation gives the woken particle this step's full forces, so its
 //! first kick is that of a particle that was at rest where it is. Nothing here is random: the
