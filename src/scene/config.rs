@@ -86,7 +86,12 @@ pub struct Gate {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fill {
+    /// Top of the placement region; 0 sizes it from the count and the box ([`SceneConfig::resolved`]).
     pub top: f64,
+    /// > 0: the number of spheres is chosen so that the fill settles to about this multiple of
+    /// `box.length` (instead of `particles.count`); absent from a file means 0, off.
+    #[serde(default)]
+    pub height_ratio: f64,
     pub time_limit: f64,
     pub use_run_materials: bool,
     pub pp: Material,
@@ -150,7 +155,40 @@ impl Sleep {
     }
 }
 
+/// The solid fraction a settled fill is taken to have when `fill.height_ratio` sets the count.
+/// Measured settled fills of these spheres lie between about 0.45 (a one-layer slot) and 0.55
+/// (a wide box); the default box settles at 0.47.
+pub const NOMINAL_SETTLED_FRACTION: f64 = 0.5;
+
+/// The solid fraction of the box below an automatic `fill.top`. Random sequential addition jams
+/// near 0.38 in bulk and near 0.55 of the area in a one-layer slot (where 0.19 of the volume is
+/// 0.34 of the area at 1.2 diameters); 0.19 stays well below both, so a fill is placed in a few
+/// trials a sphere whatever the box.
+pub const AUTOMATIC_FILL_FRACTION: f64 = 0.19;
+
 impl SceneConfig {
+    /// The scene with its automatic values made concrete: the count from `fill.height_ratio`,
+    /// `fill.top = 0` and `box.wall_height = 0` from the count and the box. Every stage runs on
+    /// the resolved scene, so two scenes that resolve alike settle alike (one fill key).
+    pub fn resolved(&self) -> SceneConfig {
+        let mut s = self.clone();
+        let (d, b) = (s.particles.diameter, &s.box_);
+        let sphere = std::f64::consts::PI / 6.0 * d * d * d;
+        if s.fill.height_ratio > 0.0 {
+            let solid = s.fill.height_ratio * b.length * b.length * b.width * NOMINAL_SETTLED_FRACTION;
+            s.particles.count = ((solid / sphere).round() as u32).max(1);
+            s.fill.height_ratio = 0.0;
+        }
+        if s.fill.top == 0.0 {
+            let solid = s.particles.count as f64 * sphere;
+            s.fill.top = d + solid / (b.length * b.width * AUTOMATIC_FILL_FRACTION);
+        }
+        if s.box_.wall_height == 0.0 {
+            s.box_.wall_height = s.fill.top + d;
+        }
+        s
+    }
+
     /// The shipped default scene (`studies/scenes/repose-box.toml`).
     pub fn default_scene() -> SceneConfig {
         Self::from_toml_str(DEFAULT_SCENE_TOML).expect("the shipped default scene is valid")
@@ -179,25 +217,36 @@ impl SceneConfig {
     }
 
     /// Checks every field against its allowed range; the error names the first bad field.
+    /// Automatic values (0 for `fill.top`, `box.wall_height`) are checked as they resolve.
     pub fn validate(&self) -> Result<(), InputError> {
-        let p = &self.particles;
+        closed("fill.height_ratio", self.fill.height_ratio, 0.0, 100.0)?;
+        closed("fill.top", self.fill.top, 0.0, 100.0)?;
+        closed("box.wall_height", self.box_.wall_height, 0.0, 100.0)?;
+        let resolved = self.resolved();
+        let p = &resolved.particles;
         let d = p.diameter;
+        if self.fill.height_ratio > 0.0 && !(1..=1_000_000).contains(&p.count) {
+            return Err(InputError::new(
+                "fill.height_ratio",
+                format!("{} gives {} spheres in this box, outside the allowed [1, 1000000]", self.fill.height_ratio, p.count),
+            ));
+        }
         int_range("particles.count", p.count as u64, 1, 1_000_000)?;
         open_closed("particles.diameter", d, 0.0, 1.0)?;
         open_closed("particles.density", p.density, 0.0, 1.0e5)?;
 
-        let s = &self.stiffness;
+        let s = &resolved.stiffness;
         open_closed("stiffness.youngs_modulus", s.youngs_modulus, 0.0, 1.0e13)?;
         open_closed("stiffness.tangential_ratio", s.tangential_ratio, 0.0, 10.0)?;
         closed("stiffness.kn_pp", s.kn_pp, 0.0, 1.0e12)?;
         closed("stiffness.kn_pw", s.kn_pw, 0.0, 1.0e12)?;
 
-        material("pp", &self.pp)?;
-        material("pw", &self.pw)?;
-        material("fill.pp", &self.fill.pp)?;
-        material("fill.pw", &self.fill.pw)?;
+        material("pp", &resolved.pp)?;
+        material("pw", &resolved.pw)?;
+        material("fill.pp", &resolved.fill.pp)?;
+        material("fill.pw", &resolved.fill.pw)?;
 
-        let b = &self.box_;
+        let b = &resolved.box_;
         open_closed("box.length", b.length, d, 100.0)?;
         closed("box.width", b.width, d, 100.0)?;
         open_closed("box.wall_height", b.wall_height, d, 100.0)?;
@@ -210,27 +259,36 @@ impl SceneConfig {
             ));
         }
 
-        open_closed("gate.speed", self.gate.speed, 0.0, 1.0e3)?;
-        closed("gate.clearance", self.gate.clearance, 0.0, b.wall_height)?;
+        open_closed("gate.speed", resolved.gate.speed, 0.0, 1.0e3)?;
+        closed("gate.clearance", resolved.gate.clearance, 0.0, b.wall_height)?;
 
-        let f = &self.fill;
+        let f = &resolved.fill;
+        if self.fill.top == 0.0 && f.top > b.wall_height {
+            return Err(InputError::new(
+                "fill.top",
+                format!(
+                    "the automatic fill.top = {:.4} m ({} spheres) is above box.wall_height = {} m; raise box.wall_height or set it to 0 (automatic)",
+                    f.top, p.count, b.wall_height
+                ),
+            ));
+        }
         closed("fill.top", f.top, d, b.wall_height)?;
         open_closed("fill.time_limit", f.time_limit, 0.0, 1.0e4)?;
-        open_closed("discharge.time_limit", self.discharge.time_limit, 0.0, 1.0e4)?;
+        open_closed("discharge.time_limit", resolved.discharge.time_limit, 0.0, 1.0e4)?;
 
-        let r = &self.rest;
+        let r = &resolved.rest;
         open_closed("rest.ke_per_particle", r.ke_per_particle, 0.0, 1.0)?;
-        open_closed("rest.hold", r.hold, 0.0, self.discharge.time_limit.min(f.time_limit))?;
+        open_closed("rest.hold", r.hold, 0.0, resolved.discharge.time_limit.min(f.time_limit))?;
         open_closed("rest.check_interval", r.check_interval, 0.0, r.hold)?;
 
-        let t = &self.time;
+        let t = &resolved.time;
         int_range("time.steps_per_collision", t.steps_per_collision as u64, 1, 100_000)?;
         closed("time.dt", t.dt, 0.0, 1.0)?;
         closed("time.gravity", t.gravity, 0.0, 1.0e3)?;
 
-        int_range("placement.max_attempts", self.placement.max_attempts, 1, i64::MAX as u64)?;
+        int_range("placement.max_attempts", resolved.placement.max_attempts, 1, i64::MAX as u64)?;
 
-        let z = &self.sleep;
+        let z = &resolved.sleep;
         closed("sleep.speed", z.speed, 0.0, 1.0e3)?;
         closed("sleep.distance", z.distance, 0.0, 1.0e3)?;
         closed("sleep.time", z.time, 0.0, 1.0e4)?;
@@ -341,6 +399,39 @@ mod tests {
         let e = SceneConfig::from_toml_str(&text).unwrap_err();
         assert_eq!(e.field, "pp.rolling_friction");
         assert!(e.message.contains("[0, 1]"), "{e}");
+    }
+
+    #[test]
+    fn automatic_fill_sizes_the_count_and_places_every_corner_of_a_wide_design() {
+        // The corners of studies/apparatus.toml's design: 1.2-5 diameters wide, 0.15-0.30 m
+        // long, a fill of 1.0-1.4 box lengths. Each must resolve to a count whose nominal settled
+        // height is the ratio times the length, and place without running out of trials.
+        for (width, length, ratio) in [(0.012, 0.15, 1.0), (0.012, 0.30, 1.4), (0.05, 0.15, 1.4), (0.05, 0.30, 1.4), (0.025, 0.20, 1.2)] {
+            let mut s = SceneConfig::default_scene();
+            s.set_many([("box.width", width), ("box.length", length), ("fill.height_ratio", ratio), ("fill.top", 0.0), ("box.wall_height", 0.0)]).unwrap();
+            let r = s.resolved();
+            let d = r.particles.diameter;
+            let sphere = std::f64::consts::PI / 6.0 * d * d * d;
+            let nominal_height = r.particles.count as f64 * sphere / (length * width * NOMINAL_SETTLED_FRACTION);
+            assert!((nominal_height / length - ratio).abs() < 2.0 * sphere / (length * length * width * NOMINAL_SETTLED_FRACTION), "{width} {length} {ratio}: {nominal_height}");
+            assert!(r.fill.top > nominal_height && r.box_.wall_height >= r.fill.top, "{r:?}");
+            let placed = crate::scene::placement::random_sequential(r.particles.count as usize, d / 2.0, [length, width, r.fill.top], 9, r.placement.max_attempts);
+            assert_eq!(placed.map(|p| p.len()), Ok(r.particles.count as usize), "{width} {length} {ratio}");
+            assert_eq!(r.resolved(), r, "resolving is idempotent");
+        }
+    }
+
+    #[test]
+    fn automatic_values_are_checked_as_they_resolve() {
+        let mut s = SceneConfig::default_scene();
+        let e = s.set_many([("fill.height_ratio", 1.2), ("fill.top", 0.0)]).unwrap_err();
+        assert_eq!(e.field, "fill.top");
+        assert!(e.message.contains("automatic fill.top") && e.message.contains("box.wall_height"), "{e}");
+        let e = s.set_many([("fill.height_ratio", 90.0), ("box.length", 50.0)]).unwrap_err();
+        assert_eq!(e.field, "fill.height_ratio");
+        assert!(e.message.contains("[1, 1000000]"), "{e}");
+        assert_eq!(s, SceneConfig::default_scene());
+        assert_eq!(s.resolved(), s, "the default scene has nothing automatic");
     }
 
     #[test]

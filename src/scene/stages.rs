@@ -112,6 +112,7 @@ pub struct FillKey {
 
 impl FillKey {
     pub fn new(s: &SceneConfig, seed: u64) -> FillKey {
+        let s = &s.resolved();
         let (pp, pw) = fill_materials(s);
         FillKey {
             code_version: crate::CODE_VERSION.to_string(),
@@ -489,6 +490,7 @@ fn run_stage(
 
 /// Builds the fill world (placement, walls of the closed box) and lets it settle.
 pub fn settle(s: &SceneConfig, seed: u64, ctl: &Control, obs: &mut dyn Observer) -> Result<SettleEnd, InputError> {
+    let s = &s.resolved();
     let t0 = Instant::now();
     let r = 0.5 * s.particles.diameter;
     let hi = [s.box_.length, s.box_.width, s.fill.top];
@@ -541,6 +543,7 @@ pub fn settle(s: &SceneConfig, seed: u64, ctl: &Control, obs: &mut dyn Observer)
 /// Opens the gate on a settled fill and runs until the heap rests; measures both angles.
 /// `settled` must have been made for this scene's fill-stage inputs (its key is checked).
 pub fn discharge(s: &SceneConfig, settled: &Settled, reused: bool, ctl: &Control, obs: &mut dyn Observer) -> Result<Outcome, InputError> {
+    let s = &s.resolved();
     let seed = settled.key.seed;
     if settled.key != FillKey::new(s, seed) {
         return Err(InputError::new("", "internal: a settled placement was offered for different fill-stage inputs"));
