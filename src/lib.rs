@@ -1,25 +1,32 @@
 //! uq: verification and validation of DEM simulations of the angle of repose.
 //!
-//! Two halves meet at one narrow seam, [`model::Model`]:
-//! - the DEM engine ([`dem`]) and the repose-box scene ([`scene`]) are pure: state in, state out,
-//!   no files, no threads of their own;
-//! - the study half ([`study`] -> [`runner`] -> [`summary`]) does the IO, the pools and progress,
-//!   and uses the pure statistics in [`stats`].
+//! The layers are crates, so nothing can import against the flow (docs/architecture.md):
+//! - [`base`] (`uq-base`): input errors, run statuses, the code version;
+//! - [`dem`] (`uq-dem`): the DEM engine, pure: state in, state out, no files, no threads;
+//! - [`scene`] (`uq-scene`): the repose box on the engine, its stages and angle measurement;
+//! - [`verify`] (`uq-verify`): the engine's verification cases against analytic solutions;
+//! - [`stats`] (`uq-stats`): the statistics, pure functions of slices and seeds.
 //!
+//! This crate is the shell over them: the models a study evaluates ([`model`]), study files and
+//! plans ([`study`]), the results folder's format ([`results`]), the batch runner ([`runner`]),
+//! the summaries and reports ([`summary`], [`plot`]), and the command line ([`cli`]).
 //! Data flows one way: study file -> plan -> runs -> summaries.
+
+pub use uq_base as base;
+pub use uq_dem as dem;
+pub use uq_scene as scene;
+pub use uq_stats as stats;
+pub use uq_verify as verify;
+
+pub use uq_base::CODE_VERSION;
+pub use uq_base::error;
 
 pub mod cli;
 pub mod cpu_time;
-pub mod dem;
-pub mod error;
 pub mod model;
 pub mod plot;
 pub mod runner;
-pub mod scene;
-pub mod stats;
+pub mod snapshot;
 pub mod study;
 pub mod summary;
-pub mod verify;
-
-/// The code version recorded in every result row.
-pub const CODE_VERSION: &str = concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION"));
+pub mod xml;

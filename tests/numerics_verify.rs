@@ -63,8 +63,8 @@ fn the_shipped_sweeps_plan_to_grids_of_nested_replicates() {
     std::fs::create_dir_all(&root).unwrap();
     let studies = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
     for (name, runs, levels) in [
-        ("numerics-dt", 100, 5),
-        ("numerics-stiffness", 80, 4),
+        ("numerics-dt", 48, 3),
+        ("numerics-stiffness", 48, 3),
         ("numerics-rest", 80, 4),
         ("numerics-dt-quick", 8, 4),
         ("numerics-stiffness-quick", 6, 3),

@@ -6,9 +6,10 @@
 use crate::dem::World;
 use crate::error::InputError;
 use crate::model::Status;
-use crate::scene::picture::HeapPicture;
+use crate::snapshot::picture::HeapPicture;
 use crate::scene::stages::{self, Control, Observer, Outcome, Progress, Stage};
-use crate::scene::{SceneConfig, vtk};
+use crate::scene::SceneConfig;
+use crate::snapshot::vtk;
 use anyhow::Context;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

@@ -743,8 +743,7 @@ fn derive(nums: &mut BTreeMap<String, f64>, relation: DampingRelation) -> Result
     }
     if let [(_, pp), (_, pw)] = laws.as_slice() {
         let table = MaterialTable::new(pp, pw).map_err(|e| e.to_string())?;
-        let mut particles = Particles::default();
-        particles.push(&spec, 0);
+        let particles = Particles::from_specs(&[spec]);
         let choice = match (get("time.dt"), get("time.steps_per_collision")) {
             (Some(dt), _) if dt > 0.0 => TimeStep::Fixed(dt),
             (_, Some(n)) => TimeStep::CollisionFraction(n),

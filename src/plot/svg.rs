@@ -1,5 +1,6 @@
 //! A minimal SVG document: shapes in pixel coordinates, y downwards as SVG has it.
 
+use crate::xml::escape;
 use std::fmt::Write;
 
 pub struct Svg {
@@ -136,9 +137,6 @@ fn num(v: f64) -> String {
     if s == "-0" { "0".to_string() } else { s.to_string() }
 }
 
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-}
 
 #[cfg(test)]
 mod tests {

@@ -5,7 +5,7 @@ use super::figures::Figure;
 use super::read::Results;
 use super::tables::{QUANTILES, conf};
 use super::{Estimate, Summary};
-use crate::plot::svg::escape;
+use crate::xml::escape;
 
 /// A piece of the report.
 #[derive(Debug, Clone, PartialEq)]
