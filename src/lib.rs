@@ -25,6 +25,7 @@ pub mod cli;
 pub mod cpu_time;
 pub mod model;
 pub mod plot;
+pub mod results;
 pub mod runner;
 pub mod snapshot;
 pub mod study;

@@ -107,7 +107,7 @@ fn a_live_claim_on_another_host_is_respected_and_a_silent_one_taken_over() {
     assert_each_run_once(&results);
 
     // The cost `uq status` states is the rows' own: their cpu_s summed, read a second way.
-    let r = uq::summary::read::Results::read(&results).unwrap();
+    let r = uq::results::Results::read(&results).unwrap();
     let cpu: f64 = r.finished.values().map(|f| f.cpu_s).sum();
     let status = uq_ok(&root, &["status", "results/hosts", "--json"]);
     let status: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();

@@ -7,8 +7,8 @@
 mod runner_support;
 use runner_support::*;
 use std::path::Path;
-use uq::study::folder::{read_parquet, write_parquet};
-use uq::summary::read::Results;
+use uq::results::columns::{read_parquet, write_parquet};
+use uq::results::Results;
 
 const STUDY: &str = r#"
 name = "grown"
@@ -62,7 +62,7 @@ fn a_folder_of_an_older_model_version_resumes_and_reads_missing_columns_as_nan()
     }
     // y = x1 in every row, old or new: the old rows were read in full.
     for (p, f) in r.plan.iter().zip(r.finished.values()) {
-        assert_eq!(p.inputs[r.inputs.iter().position(|n| n == "x1").unwrap()], f.outputs[0]);
+        assert_eq!(p.values[r.inputs.iter().position(|n| n == "x1").unwrap()], f.outputs[0]);
     }
     uq_ok(&root, &["summarize", "r"]);
 }

@@ -103,10 +103,10 @@ fn stopped_early_holds_whole_replicates(jobs: &str) {
     let g = root.join("g");
     uq_ok(&root, &["run", "g", "--jobs", jobs, "--max-runs", "6"]);
 
-    let plan = uq::study::Results::open(&g).unwrap();
+    let plan = uq::results::Results::open(&g).unwrap();
     let mut held: Vec<(u64, u64)> = latest_rows(&g)
         .keys()
-        .map(|id| plan.runs.iter().find(|r| r.run_id == *id).map(|r| (r.replicate, r.sample)).unwrap())
+        .map(|id| plan.plan.iter().find(|r| r.run_id == *id).map(|r| (r.replicate, r.sample)).unwrap())
         .collect();
     held.sort();
     // The plan numbers the runs level by level; the first six taken are replicates 0 and 1 of

@@ -35,15 +35,15 @@ fn rows_are_the_part_files_rows_and_need_no_claims() {
 
     // The same numbers, read a second way (the summaries' reader of the part files), to the bit:
     // JSON carries the shortest representation that reads back as the same double.
-    let r = uq::summary::read::Results::read(&results).unwrap();
+    let r = uq::results::Results::read(&results).unwrap();
     let got = rows(&root, "results/rows");
     assert_eq!(got.len(), 7);
     for (row, plan) in got.iter().zip(&r.plan) {
         let f = &r.finished[&plan.run_id];
         assert_eq!(row["run_id"].as_u64(), Some(plan.run_id));
-        assert_eq!(row["seed_placement"].as_str(), Some(plan.seed_placement.to_string().as_str()), "the seed as a string, every digit");
+        assert_eq!(row["seed_placement"].as_str(), Some(plan.seeds.placement.to_string().as_str()), "the seed as a string, every digit");
         assert_eq!(row["status"], "ok");
-        for (name, &v) in r.inputs.iter().zip(&plan.inputs) {
+        for (name, &v) in r.inputs.iter().zip(&plan.values) {
             assert_eq!(row[name].as_f64().map(f64::to_bits), Some(v.to_bits()), "input {name}");
         }
         for (name, &v) in r.outputs.iter().zip(&f.outputs) {

@@ -266,7 +266,7 @@ fn bench_per_level_analysis() {
         let results = dir.join("results");
         uq(&["plan", dir.join("study.toml").to_str().unwrap(), "--out", results.to_str().unwrap()]);
         uq(&["run", results.to_str().unwrap()]);
-        let r = uq::summary::read::Results::read(&results).unwrap();
+        let r = uq::results::Results::read(&results).unwrap();
         let sel = uq::summary::selection::Selection::of(&r);
         let options = uq::summary::Options::default();
         let (t0, cpu) = (std::time::Instant::now(), uq::cpu_time::Meter::start());
@@ -288,11 +288,11 @@ fn cpu_time_is_reported_per_level_and_can_be_the_cost() {
     let s = grid("cpu", "[1.0, 0.5]", 3, "nested", "y0 = 10.0\nc = 2.0\np = 2.0", "[levels]\ncost = \"cpu_s\"\n");
     let (results, v) = study("cpu", &s);
     assert_eq!(v["levels"]["cost"].as_str(), Some("cpu_s"));
-    let r = uq::summary::read::Results::read(&results).unwrap();
+    let r = uq::results::Results::read(&results).unwrap();
     let k = r.inputs.iter().position(|n| n == "h").unwrap();
     for l in v["levels"]["levels"].as_array().unwrap() {
         let h = f(&l["values"]["h"]);
-        let rows: Vec<f64> = r.plan.iter().filter(|p| p.inputs[k] == h).map(|p| r.finished[&p.run_id].cpu_s).collect();
+        let rows: Vec<f64> = r.plan.iter().filter(|p| p.values[k] == h).map(|p| r.finished[&p.run_id].cpu_s).collect();
         assert_eq!(rows.len(), 3);
         let mean = rows.iter().sum::<f64>() / 3.0;
         assert!(mean.is_finite() && mean >= 0.0, "{rows:?}");

@@ -1,6 +1,6 @@
 //! `uq plan STUDY.toml [--out DIR]`: freeze a study into a results folder.
 
-use crate::study::folder::{default_dir, write_plan, PlanOutcome};
+use crate::results::{default_dir, write_plan, PlanOutcome};
 use crate::study::{Plan, Study};
 use std::path::PathBuf;
 use std::process::ExitCode;

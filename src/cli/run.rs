@@ -2,7 +2,7 @@
 
 use crate::runner::progress::ProgressMode;
 use crate::runner::{self, RunOptions};
-use crate::study::folder::default_dir;
+use crate::results::default_dir;
 use crate::study::Study;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -52,9 +52,9 @@ fn resolve(path: &Path) -> anyhow::Result<PathBuf> {
     }
     let study = Study::load(path)?;
     let dir = default_dir(&study);
-    let manifest = crate::study::folder::read_manifest(&dir)
+    let manifest = crate::results::manifest::read_manifest(&dir)
         .map_err(|_| anyhow::anyhow!("{} is not planned yet: run `uq plan {}` first", path.display(), path.display()))?;
-    if manifest.study_sha256 != crate::study::folder::sha256_hex(study.source.as_bytes()) {
+    if manifest.study_sha256 != crate::results::sha256_hex(study.source.as_bytes()) {
         return Err(crate::error::InputError::new(
             "",
             format!("the study changed since it was planned into {}; plan it into a new folder (--out)", dir.display()),

@@ -92,13 +92,9 @@ fn picture_format(p: &Path) -> Result<PictureFormat, InputError> {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary name in the same folder, then renames.
+/// Snapshots and pictures are written whole: an interrupted run leaves readable files.
 fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let name = path.file_name().context("a file name")?.to_string_lossy();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    Ok(())
+    crate::results::atomic::write(path, bytes, crate::results::atomic::Durability::Unsynced)
 }
 
 fn write_picture(path: &Path, scene: &SceneConfig, o: &Outcome, args: &Args) -> anyhow::Result<()> {

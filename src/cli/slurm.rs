@@ -8,8 +8,8 @@
 //! anything is written.
 
 use crate::error::InputError;
-use crate::runner::parts::PartIndex;
-use crate::study::Results;
+use crate::results::PartIndex;
+use crate::results::Results;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
@@ -233,12 +233,6 @@ fn job(args: &Args) -> anyhow::Result<Job> {
     })
 }
 
-/// Writes `text` to `path` through a temporary name in the same folder.
-fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
-    let tmp = path.with_file_name(format!(".{}.tmp-{}", path.file_name().unwrap_or_default().to_string_lossy(), std::process::id()));
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(&tmp, path)
-}
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let job = job(&args)?;
@@ -258,7 +252,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let slurm_dir = job.dir.join("slurm");
     std::fs::create_dir_all(&slurm_dir)?;
     let script = slurm_dir.join("array.sbatch");
-    write_atomic(&script, &job.script())?;
+    crate::results::atomic::write(&script, job.script().as_bytes(), crate::results::atomic::Durability::Synced)?;
     let out = Command::new(sbatch).arg("--parsable").arg(&script).output().map_err(|e| {
         anyhow::anyhow!(
             "cannot start {}: {e} (run this on a Slurm login node, or use --dry-run to print the script; it is in {})",

@@ -2,8 +2,8 @@
 //! workers on other machines are running.
 
 use crate::runner::claims::{read_all, unix_now, ClaimState, Claims, Worker};
-use crate::runner::parts::{PartIndex, Recorded};
-use crate::study::Results;
+use crate::results::{PartIndex, Recorded};
+use crate::results::Results;
 use serde_json::json;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -45,7 +45,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     running.sort_by_key(|(_, _, c)| c.run_id);
-    let total = results.runs.len() as u64;
+    let total = results.plan.len() as u64;
     let ok = index.n_ok();
     let failed = index.n_failed();
     let mut by_status: BTreeMap<String, u64> = BTreeMap::new();
@@ -142,7 +142,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 fn print_rows(dir: &std::path::Path) -> anyhow::Result<ExitCode> {
-    let r = crate::summary::read::Results::read(dir)?;
+    let r = crate::results::Results::read(dir)?;
     let number = |x: f64| if x.is_finite() { json!(x) } else { serde_json::Value::Null };
     for p in &r.plan {
         let Some(f) = r.finished.get(&p.run_id) else { continue };
@@ -152,8 +152,8 @@ fn print_rows(dir: &std::path::Path) -> anyhow::Result<ExitCode> {
         row.insert("sample".into(), json!(p.sample));
         row.insert("replicate".into(), json!(p.replicate));
         // As a string: a u64 seed does not survive a JSON reader that parses numbers as doubles.
-        row.insert("seed_placement".into(), json!(p.seed_placement.to_string()));
-        for (name, &v) in r.inputs.iter().zip(&p.inputs) {
+        row.insert("seed_placement".into(), json!(p.seeds.placement.to_string()));
+        for (name, &v) in r.inputs.iter().zip(&p.values) {
             row.insert(name.clone(), number(v));
         }
         row.insert("status".into(), json!(f.status));

@@ -4,7 +4,7 @@
 
 use super::{plan, run, summarize};
 use crate::study::Study;
-use crate::study::folder::default_dir;
+use crate::results::default_dir;
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -193,14 +193,11 @@ impl CommandModel {
 
     /// Writes every file the model read into `<results_dir>/command/`, so a run uses the bytes
     /// that were planned even if the originals change.
-    pub fn freeze(&self, results_dir: &Path) -> std::io::Result<()> {
+    pub fn freeze(&self, results_dir: &Path) -> anyhow::Result<()> {
         let dir = results_dir.join(FROZEN_DIR);
         fs::create_dir_all(&dir)?;
         for (name, bytes) in self.frozen_files() {
-            let path = dir.join(&name);
-            let tmp = dir.join(format!(".{name}.tmp"));
-            fs::write(&tmp, bytes)?;
-            fs::rename(&tmp, &path)?;
+            crate::results::atomic::write(&dir.join(&name), bytes, crate::results::atomic::Durability::Synced)?;
         }
         Ok(())
     }

@@ -115,12 +115,10 @@ fn load(file: &Path, key: &FillKey) -> Option<Settled> {
     (s.key == *key).then_some(s)
 }
 
-/// Written to a temporary name in the same folder, then renamed: a reader never sees half a file.
-fn store(file: &Path, s: &Settled) -> std::io::Result<()> {
-    let bytes = rmp_serde::to_vec(s).map_err(std::io::Error::other)?;
-    let tmp = file.with_extension(format!("tmp-{}-{:?}", std::process::id(), std::thread::current().id()));
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, file)
+/// Written atomically: a reader never sees half a file.
+fn store(file: &Path, s: &Settled) -> anyhow::Result<()> {
+    let bytes = rmp_serde::to_vec(s)?;
+    crate::results::atomic::write(file, &bytes, crate::results::atomic::Durability::Unsynced)
 }
 
 impl Model for ReposeModel {

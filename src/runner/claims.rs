@@ -173,10 +173,10 @@ impl Claims {
         Ok(tmp)
     }
 
-    /// Replaces the claim file atomically.
+    /// Replaces the claim file atomically (unsynced: a claim guards work, it is not a result).
     fn replace(&self, claim: &Claim) -> std::io::Result<()> {
-        let tmp = self.write_tmp(claim)?;
-        fs::rename(&tmp, self.path(claim.run_id))
+        let bytes = serde_json::to_vec(claim).map_err(std::io::Error::other)?;
+        crate::results::atomic::write(&self.path(claim.run_id), &bytes, crate::results::atomic::Durability::Unsynced).map_err(std::io::Error::other)
     }
 
     fn fresh(&self, run_id: u64, n_runs: u64, generation: u64) -> Claim {

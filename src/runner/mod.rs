@@ -1,18 +1,15 @@
 //! The resumable batch runner (`uq run`): work pool, atomic claims, Parquet part files.
-//! Owned by the study-runner work (issue 4).
 //!
-//! A run is recorded once its part file is in place ([`parts`]); until then it is only claimed
+//! A run is recorded once its part file is in place ([`crate::results::parts`]); until then it is only claimed
 //! ([`claims`]). So a process killed at any moment loses at most its unwritten runs, whose claims
 //! the next worker takes over, and a second `uq run` does only what is missing.
 
 pub mod claims;
-pub mod parts;
 mod pool;
 pub mod progress;
 
-use crate::study::{registry, Results};
+use crate::results::{PartIndex, Results};
 use claims::{Claims, Worker};
-use parts::PartIndex;
 use pool::Pool;
 use progress::{Counts, Progress, ProgressMode};
 use std::collections::HashMap;
@@ -77,7 +74,7 @@ impl RunReport {
 /// (Ctrl-C: running runs stop and are given back) or `max_runs` is reached.
 pub fn run(dir: &Path, opts: &RunOptions, cancel: &AtomicBool) -> anyhow::Result<RunReport> {
     let results = Results::open(dir)?;
-    let model = registry::build_results(&results)?;
+    let model = results.model()?;
     // A model whose outputs grew (a newer version adding columns) still resumes a folder planned
     // by an older one: the new rows carry the extra columns, older rows read them as missing.
     // One that dropped or renamed a planned output does not.
@@ -96,11 +93,11 @@ pub fn run(dir: &Path, opts: &RunOptions, cancel: &AtomicBool) -> anyhow::Result
     } else {
         HashMap::new()
     };
-    for d in [results.runs_dir(), results.claims_dir(), results.dir.join("cache")] {
+    for d in [results.runs_dir(), results.claims_dir(), results.dir.join(crate::results::CACHE_DIR)] {
         std::fs::create_dir_all(d)?;
     }
     let claims = Claims::new(results.claims_dir(), Worker::this(), opts.stale_after);
-    let progress = Progress::new(opts.progress, results.runs.len() as u64);
+    let progress = Progress::new(opts.progress, results.plan.len() as u64);
     let pool = Pool::new(&results, model.as_ref(), claims, opts, cancel, progress, index, retry_of);
     let threads = rayon::ThreadPoolBuilder::new().num_threads(opts.jobs.max(1)).build()?;
 

@@ -8,11 +8,12 @@
 //! next never redoes a recorded run.
 
 use super::claims::{Acquire, Claims, Held};
-use super::parts::{write_part, Finished, PartIndex};
+use crate::results::parts::{write_part, Finished};
+use crate::results::{PartIndex, Recorded};
 use super::progress::{Counts, Progress};
 use super::RunOptions;
 use crate::model::{Model, RunContext, RunInputs, RunOutput, Status};
-use crate::study::Results;
+use crate::results::Results;
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -126,7 +127,7 @@ impl<'a> Pool<'a> {
     pub fn counts(&self) -> Counts {
         let index = self.index.lock().unwrap();
         Counts {
-            total: self.results.runs.len() as u64,
+            total: self.results.plan.len() as u64,
             ok: index.n_ok(),
             failed: index.n_failed(),
             running: self.running.load(Ordering::Relaxed),
@@ -136,13 +137,13 @@ impl<'a> Pool<'a> {
 
     /// The plan indices of the chunk starting at `first`.
     fn chunk_range(&self, first: u64) -> Range<usize> {
-        let n = self.results.runs.len();
+        let n = self.results.plan.len();
         (first as usize).min(n)..((first + self.chunk) as usize).min(n)
     }
 
     /// Whether this process has work in run `i`: never recorded, or a failed run to retry.
     fn needs_work(&self, index: &PartIndex, i: usize) -> bool {
-        let id = self.results.runs[i].run_id;
+        let id = self.results.plan[i].run_id;
         match (index.latest.get(&id), self.retry_of.get(&id)) {
             (None, _) => true,
             (Some(rec), Some(&a)) => rec.attempt == a && !rec.is_ok(),
@@ -158,13 +159,13 @@ impl<'a> Pool<'a> {
     pub fn todo(&self) -> Vec<u64> {
         let index = self.index.lock().unwrap();
         let finished = self.finished.lock().unwrap();
-        let mut todo: Vec<u64> = (0..self.results.runs.len() as u64)
+        let mut todo: Vec<u64> = (0..self.results.plan.len() as u64)
             .step_by(self.chunk as usize)
             .filter(|first| !finished.contains(first))
             .filter(|&first| self.chunk_range(first).any(|i| self.needs_work(&index, i)))
             .collect();
         let block = self.opts.jobs.max(1) as u64;
-        todo.sort_by_key(|&first| (self.results.runs[first as usize].replicate / block, first));
+        todo.sort_by_key(|&first| (self.results.plan[first as usize].replicate / block, first));
         todo
     }
 
@@ -183,7 +184,7 @@ impl<'a> Pool<'a> {
             let turn = self.turn.lock().unwrap();
             let Some(&first) = todo.get(cursor.fetch_add(1, Ordering::Relaxed)) else { break };
             let range = self.chunk_range(first);
-            let retry = range.clone().any(|i| self.retry_of.contains_key(&self.results.runs[i].run_id));
+            let retry = range.clone().any(|i| self.retry_of.contains_key(&self.results.plan[i].run_id));
             match self.claims.acquire(first, range.len() as u64, retry) {
                 Ok(Acquire::Got(h)) => {
                     claimed.fetch_add(1, Ordering::Relaxed);
@@ -276,7 +277,7 @@ impl<'a> Pool<'a> {
     fn settle(&self, first: u64) {
         let all_ok = {
             let index = self.index.lock().unwrap();
-            self.chunk_range(first).all(|i| index.latest.get(&self.results.runs[i].run_id).is_some_and(|r| r.is_ok()))
+            self.chunk_range(first).all(|i| index.latest.get(&self.results.plan[i].run_id).is_some_and(|r| r.is_ok()))
         };
         let mut held = self.held.lock().unwrap();
         let Some(c) = held.remove(&first) else { return };
@@ -294,7 +295,7 @@ impl<'a> Pool<'a> {
 
     /// Runs the model on plan row `i`; `None` if Ctrl-C stopped it (it is then given back).
     fn execute(&self, i: usize) -> Option<Finished> {
-        let run = &self.results.runs[i];
+        let run = &self.results.plan[i];
         let attempt = self.index.lock().unwrap().latest.get(&run.run_id).map_or(1, |r| r.attempt + 1);
         self.running.fetch_add(1, Ordering::Relaxed);
         let start = Instant::now();
@@ -304,7 +305,7 @@ impl<'a> Pool<'a> {
             cancel: self.cancel,
             cache_dir: Some(&self.cache_dir),
         };
-        let inputs = RunInputs { run_id: run.run_id, names: &self.results.input_names, values: &run.values, seeds: run.seeds };
+        let inputs = RunInputs { run_id: run.run_id, names: &self.results.inputs, values: &run.values, seeds: run.seeds };
         let mut output = catch_unwind(AssertUnwindSafe(|| self.model.evaluate(&inputs, &ctx))).unwrap_or_else(|p| {
             let why = p
                 .downcast_ref::<&str>()
@@ -387,7 +388,7 @@ impl<'a> Pool<'a> {
         let seq = self.part_seq.fetch_add(1, Ordering::Relaxed);
         if let Err(e) = write_part(
             &self.results.runs_dir(),
-            &self.results.input_names,
+            &self.results.inputs,
             &self.outputs,
             &worker.id(),
             &worker.file_tag(),
@@ -402,8 +403,9 @@ impl<'a> Pool<'a> {
             let mut index = self.index.lock().unwrap();
             let mut held = self.held.lock().unwrap();
             for f in &kept {
-                // The file's wall_s: a model's own `wall_s` output replaces the runner's (parts.rs).
-                index.record(f.run.run_id, f.attempt, f.output.status.as_str(), f.output.get("wall_s").unwrap_or(f.wall_s), f.cpu_s);
+                // The file's wall_s: a model's own `wall_s` output replaces the runner's column.
+                let wall_s = f.output.get("wall_s").unwrap_or(f.wall_s);
+                index.record(f.run.run_id, Recorded { attempt: f.attempt, status: f.output.status.as_str().to_string(), wall_s, cpu_s: f.cpu_s });
                 let first = self.chunk_of(f.run.run_id);
                 if let Some(c) = held.get_mut(&first) {
                     c.outstanding -= 1;

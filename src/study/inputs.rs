@@ -49,6 +49,14 @@ pub enum Dist {
 }
 
 impl Dist {
+    /// The input this one copies, for a `same_as` input.
+    pub fn same_as(&self) -> Option<&str> {
+        match self {
+            Dist::SameAs { input } => Some(input),
+            _ => None,
+        }
+    }
+
     pub fn is_fixed(&self) -> bool {
         matches!(self, Dist::Fixed { .. })
     }

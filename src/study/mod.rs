@@ -1,11 +1,10 @@
-//! Study files and plans (`uq plan`). Owned by the study-runner work (issue 4).
+//! Study files and plans (`uq plan`).
 //!
 //! A study file ([`file`]) names a model ([`registry`]), its uncertain inputs ([`inputs`]) and a
-//! design; [`plan`] turns it into runs (through [`sampling`], the seam to [`crate::stats`]), and
-//! [`folder`] freezes it into a results folder.
+//! design; [`plan`] turns it into runs (through [`sampling`], the seam to [`crate::stats`]);
+//! [`crate::results`] freezes the plan into a results folder.
 
 pub mod file;
-pub mod folder;
 pub mod inputs;
 pub mod noop;
 pub mod plan;
@@ -13,5 +12,4 @@ pub mod registry;
 pub mod sampling;
 
 pub use file::Study;
-pub use folder::{Manifest, Results};
 pub use plan::{Plan, PlannedRun};

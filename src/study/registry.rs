@@ -136,12 +136,3 @@ pub fn frozen_files(study: &super::Study) -> anyhow::Result<std::collections::BT
     Ok(model.frozen_files().into_iter().map(|(n, b)| (n, b.to_vec())).collect())
 }
 
-/// Builds the model of a planned results folder (a `command` study from its frozen files).
-pub fn build_results(results: &super::Results) -> anyhow::Result<Box<dyn Model>> {
-    if results.manifest.model != "command" {
-        return build(&results.manifest.model, results.scene().as_deref());
-    }
-    let study_file = results.dir.join(super::folder::STUDY_FILE);
-    let doc: toml::Table = std::fs::read_to_string(&study_file)?.parse()?;
-    Ok(Box::new(build_command(doc.get("command"), &study_file, &results.input_names, true)?))
-}

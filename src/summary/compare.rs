@@ -20,7 +20,7 @@
 use super::distribution::values;
 use super::figures::{Figure, curve, slug};
 use super::output::Section;
-use super::read::Results;
+use crate::results::Results;
 use super::report::{Block, num, with_interval};
 use super::selection::Design;
 use super::tables::Table;
@@ -506,7 +506,7 @@ pub fn paired_runs(a: &Results, b: &Results) -> Option<Vec<(usize, usize)>> {
     for (ia, ra) in a.plan.iter().enumerate() {
         let Ok(ib) = b.plan.binary_search_by_key(&ra.run_id, |r| r.run_id) else { continue };
         let rb = &b.plan[ib];
-        let same = ra.seed_placement == rb.seed_placement && shared.iter().all(|&(i, j)| ra.inputs[i].to_bits() == rb.inputs[j].to_bits());
+        let same = ra.seeds.placement == rb.seeds.placement && shared.iter().all(|&(i, j)| ra.values[i].to_bits() == rb.values[j].to_bits());
         if !same {
             return None;
         }
@@ -541,7 +541,7 @@ fn pair_test(members: &[Member], a: usize, b: usize, output: &str, pairs: Option
 
 /// Whether a folder's design varies its inputs from one initial placement.
 fn one_placement_parameters(m: &Member) -> bool {
-    let mut seeds: Vec<u64> = m.results.plan.iter().map(|r| r.seed_placement).collect();
+    let mut seeds: Vec<u64> = m.results.plan.iter().map(|r| r.seeds.placement).collect();
     seeds.sort_unstable();
     seeds.dedup();
     m.summary.selection.design == Design::Sample && seeds.len() == 1 && !m.summary.varied_inputs.is_empty()

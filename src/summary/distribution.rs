@@ -1,7 +1,7 @@
 //! The distribution of each output over the runs used: the table-2 figures (n, min, max, mean,
 //! sd), bootstrap intervals for the mean and the sd, and quantiles.
 
-use super::read::Results;
+use crate::results::Results;
 use super::selection::Selection;
 use super::tables::QUANTILES;
 use super::{Estimate, Options};

@@ -2,7 +2,7 @@
 //! experiment, each varied input against the output, and tornados of the sensitivity measures.
 
 use super::distribution::values;
-use super::read::Results;
+use crate::results::Results;
 use super::validation::experiment_distribution;
 use super::Summary;
 use crate::plot::cdf::CdfPlot;
@@ -112,7 +112,7 @@ fn scatter(results: &Results, summary: &Summary, name: &str, k: usize) -> Option
         .iter()
         .map(|input| {
             let j = results.inputs.iter().position(|n| n == input).expect("varied inputs are inputs");
-            (input.clone(), rows.iter().map(|&i| results.plan[i].inputs[j]).collect())
+            (input.clone(), rows.iter().map(|&i| results.plan[i].values[j]).collect())
         })
         .collect();
     let g = ScatterGrid { title: &format!("{name} against each varied input"), y_label: name, panels, y: &y };

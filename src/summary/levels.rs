@@ -17,7 +17,7 @@
 //! placement noise) and each level on its own when placements are nested in levels.
 
 use super::levels_spec::{LevelRef, LevelsSpec, Spacing, Target, parse_levels};
-use super::read::Results;
+use crate::results::Results;
 use super::selection::Selection;
 use super::spec::{Unum, UnumFrom, ValidationSpec};
 use super::{Estimate, Options};
@@ -164,7 +164,7 @@ pub fn level_value(v: f64) -> String {
 }
 
 fn err(results: &Results, field: &str, message: String) -> InputError {
-    InputError::new(field, message).in_file(&results.study_file)
+    InputError::new(field, message).in_file(&results.study_file())
 }
 
 /// The analysis of a grid study (`None` for other designs, or a grid that varies nothing).
@@ -178,14 +178,14 @@ pub fn analyse(
 ) -> Result<Option<Levels>, InputError> {
     let grid = results.study.get("design").and_then(|d| d.get("kind")).and_then(|k| k.as_str()) == Some("grid");
     let spec = match results.study.get("levels") {
-        Some(v) => parse_levels(v, &results.study_file)?,
+        Some(v) => parse_levels(v, &results.study_file())?,
         None if grid => LevelsSpec { output: None, inputs: None, cost: None, convergence: None, calibration: None },
         None => return Ok(None),
     };
     if !grid {
         return Err(err(results, "levels", "a per-level analysis needs a grid design (design.kind = \"grid\")".into()));
     }
-    let output = spec.output.clone().or_else(|| validation.map(|v| v.output.clone())).or_else(|| results.primary_outputs.first().cloned());
+    let output = spec.output.clone().or_else(|| validation.map(|v| v.output.clone())).or_else(|| results.primary_outputs().first().cloned());
     let Some(output) = output else { return Ok(None) };
     let column = |name: &str| results.outputs.iter().position(|o| o == name);
     let k = column(&output).ok_or_else(|| err(results, "levels.output", format!("{output:?} is not an output of this study; outputs: {}", results.outputs.join(", "))))?;
@@ -211,7 +211,7 @@ pub fn analyse(
     // Levels in ascending order of their values (first swept input first).
     let mut groups: Vec<(Vec<f64>, Vec<usize>)> = Vec::new();
     for (i, run) in results.plan.iter().enumerate() {
-        let key: Vec<f64> = cols.iter().map(|&j| run.inputs[j]).collect();
+        let key: Vec<f64> = cols.iter().map(|&j| run.values[j]).collect();
         match groups.iter_mut().find(|(v, _)| same(v, &key)) {
             Some((_, rows)) => rows.push(i),
             None => groups.push((key, vec![i])),
@@ -225,7 +225,7 @@ pub fn analyse(
 
     // Paired when every level plans the same placements (more than one).
     let placements = |rows: &[usize]| {
-        let mut p: Vec<u64> = rows.iter().map(|&i| results.plan[i].seed_placement).collect();
+        let mut p: Vec<u64> = rows.iter().map(|&i| results.plan[i].seeds.placement).collect();
         p.sort_unstable();
         p.dedup();
         p
@@ -246,7 +246,7 @@ pub fn analyse(
     let samples = LevelSamples {
         values: ok_rows.iter().map(|rows| rows.iter().map(|&i| value_of(i, k)).collect()).collect(),
         units: paired.then(|| {
-            let units = ok_rows.iter().map(|rows| rows.iter().map(|&i| first.binary_search(&results.plan[i].seed_placement).expect("a planned placement")).collect()).collect();
+            let units = ok_rows.iter().map(|rows| rows.iter().map(|&i| first.binary_search(&results.plan[i].seeds.placement).expect("a planned placement")).collect()).collect();
             (first.len(), units)
         }),
     };
@@ -303,7 +303,7 @@ pub fn analyse(
         calibration: Vec::new(),
     };
     if let Some(c) = &spec.convergence {
-        let reference = find_level(&out.inputs, &levels, &c.reference, "levels.convergence.reference").map_err(|e| e.in_file(&results.study_file))?;
+        let reference = find_level(&out.inputs, &levels, &c.reference, "levels.convergence.reference").map_err(|e| e.in_file(&results.study_file()))?;
         let n_ref = levels[reference].n_ok;
         for (l, level) in levels.iter_mut().enumerate() {
             let ci = if level.n_ok >= 2 && n_ref >= 2 { interval(&|m| m[l] - m[reference]) } else { nan_interval() };
@@ -375,7 +375,7 @@ fn nan_interval() -> crate::stats::Interval {
 
 /// Whether plan column `j` takes more than one value.
 fn varies(results: &Results, j: usize) -> bool {
-    let mut v = results.plan.iter().map(|r| r.inputs[j]);
+    let mut v = results.plan.iter().map(|r| r.values[j]);
     v.next().is_some_and(|first| v.any(|x| x.to_bits() != first.to_bits()))
 }
 
@@ -501,7 +501,7 @@ pub fn u_num_from(from: &UnumFrom, options: &Options) -> anyhow::Result<Unum> {
     let results = Results::read(dir)?;
     let selection = Selection::of(&results);
     let validation = match results.study.get("validation") {
-        Some(v) => Some(super::parse_validation(v, &results.study_file)?),
+        Some(v) => Some(super::parse_validation(v, &results.study_file())?),
         None => None,
     };
     let mut notes = Vec::new();

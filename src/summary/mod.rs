@@ -15,7 +15,6 @@ pub mod levels;
 pub mod levels_report;
 pub mod levels_spec;
 pub mod output;
-pub mod read;
 pub mod report;
 pub mod selection;
 pub mod sensitivity;
@@ -27,7 +26,7 @@ pub use spec::{ValidationSpec, parse_validation};
 
 use crate::error::InputError;
 use anyhow::Result;
-use read::Results;
+use crate::results::Results;
 use selection::Selection;
 use std::path::Path;
 
@@ -93,7 +92,7 @@ pub(crate) const LEVELS_STREAM: u64 = 6;
 pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
     let results = Results::read(dir)?;
     let spec = match results.study.get("validation") {
-        Some(v) => Some(levels::resolve_u_num(parse_validation(v, &results.study_file)?, &results.study_file, options)?),
+        Some(v) => Some(levels::resolve_u_num(parse_validation(v, &results.study_file())?, &results.study_file(), options)?),
         None => None,
     };
     let outputs = analysed_outputs(&results, spec.as_ref())?;
@@ -126,7 +125,7 @@ pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
     let variance_split = sensitivity::variance_split(&est, &mut notes);
     let levels = levels::analyse(&results, &selection, spec.as_ref(), options, seed, &mut notes)?;
     let summary = Summary {
-        study: results.name.clone(),
+        study: results.name().to_string(),
         selection,
         options: *options,
         seed,
@@ -162,10 +161,10 @@ fn analysed_outputs(results: &Results, spec: Option<&ValidationSpec>) -> Result<
                 .map(|n| format!(" (did you mean `{n}`?)"))
                 .unwrap_or_default();
             Err(InputError::new(field, format!("`{name}` is not an output of this study{hint}; outputs: {}", results.outputs.join(", ")))
-                .in_file(&results.study_file))
+                .in_file(&results.study_file()))
         }
     };
-    let Some(spec) = spec else { return Ok(results.primary_outputs.clone()) };
+    let Some(spec) = spec else { return Ok(results.primary_outputs().clone()) };
     check(&spec.output, "validation.output")?;
     let mut list = match &spec.outputs {
         Some(list) => {
@@ -174,7 +173,7 @@ fn analysed_outputs(results: &Results, spec: Option<&ValidationSpec>) -> Result<
             }
             list.clone()
         }
-        None => results.primary_outputs.clone(),
+        None => results.primary_outputs().clone(),
     };
     if !list.contains(&spec.output) {
         list.insert(0, spec.output.clone());
@@ -190,7 +189,7 @@ fn varied_inputs(results: &Results, selection: &Selection) -> Vec<String> {
         .enumerate()
         .filter(|(j, _)| results.tied_to(*j).is_none())
         .filter(|(j, _)| {
-            let mut values = selection.rows.iter().map(|&i| results.plan[i].inputs[*j]);
+            let mut values = selection.rows.iter().map(|&i| results.plan[i].values[*j]);
             match values.next() {
                 Some(first) => values.any(|v| v.to_bits() != first.to_bits()),
                 None => false,
@@ -208,7 +207,6 @@ pub(crate) fn bootstrap_seed(results: &Results) -> u64 {
         .get("seed")
         .and_then(|v| v.as_integer())
         .map(|s| s as u64)
-        .or_else(|| results.manifest.get("seed").and_then(|v| v.as_u64()))
-        .unwrap_or(0);
+        .unwrap_or(results.manifest.seed);
     crate::stats::seed::derive_seed(study_seed, crate::stats::seed::stream::BOOTSTRAP, 0)
 }

@@ -6,15 +6,14 @@
 //! summary's report, tables, figures and JSON, or stands alone in a folder of its own.
 
 use super::figures::{Figure, figures};
-use super::read::Results;
+use crate::results::Results;
 use super::report::Block;
 use super::{Summary, headline, report, tables};
 use anyhow::{Context, Result};
 use polars::prelude::DataFrame;
-use std::fs;
 use std::path::{Path, PathBuf};
 
-pub const SUMMARY_DIR: &str = "summary";
+pub use crate::results::SUMMARY_DIR;
 
 /// Extra content for a summary: report blocks (whose `Block::Figure(i)` index `figures`),
 /// Parquet tables by file name, and a JSON value under `key` of `summary.json`.
@@ -72,37 +71,7 @@ pub fn write(dir: &Path, results: &Results, summary: &Summary) -> Result<PathBuf
     write_folder(&dir.join(SUMMARY_DIR), &files(results, summary)?)
 }
 
-/// Writes `files` as the folder `target`, replacing what was there at once (by rename).
+/// Writes `files` as the folder `target`, replacing what was there at once.
 pub fn write_folder(target: &Path, files: &[(String, Vec<u8>)]) -> Result<PathBuf> {
-    let parent = target.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = target.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| SUMMARY_DIR.into());
-    fs::create_dir_all(parent).with_context(|| format!("creating {}", parent.display()))?;
-    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-    let result = (|| -> Result<()> {
-        if tmp.exists() {
-            fs::remove_dir_all(&tmp)?;
-        }
-        fs::create_dir_all(tmp.join("figures")).with_context(|| format!("creating {}", tmp.display()))?;
-        for (name, bytes) in files {
-            fs::write(tmp.join(name), bytes).with_context(|| format!("writing {}", tmp.join(name).display()))?;
-        }
-        if target.exists() {
-            fs::rename(target, &old).with_context(|| format!("moving the old {} aside", target.display()))?;
-        }
-        fs::rename(&tmp, target).with_context(|| format!("renaming {} to {}", tmp.display(), target.display()))?;
-        Ok(())
-    })();
-    if let Err(e) = result {
-        let _ = fs::remove_dir_all(&tmp);
-        // Put the old summary back if the new one did not make it.
-        if old.exists() && !target.exists() {
-            let _ = fs::rename(&old, target);
-        }
-        return Err(e);
-    }
-    if old.exists() {
-        fs::remove_dir_all(&old).with_context(|| format!("removing {}", old.display()))?;
-    }
-    Ok(target.to_path_buf())
+    crate::results::atomic::write_dir(target, files)
 }

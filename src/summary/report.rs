@@ -2,7 +2,7 @@
 //! (figures linked from `figures/`) and as a self-contained HTML page (figures inlined as SVG).
 
 use super::figures::Figure;
-use super::read::Results;
+use crate::results::Results;
 use super::tables::{QUANTILES, conf};
 use super::{Estimate, Summary};
 use crate::xml::escape;

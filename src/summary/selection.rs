@@ -7,7 +7,7 @@
 //! `placement = "shared"`) holds back, while it runs, every placement with a run not yet finished,
 //! so the samples are compared on the same placements. Other designs use every `ok` run.
 
-use super::read::Results;
+use crate::results::Results;
 use std::collections::BTreeMap;
 
 /// The structure of the design, read from the plan's blocks, samples and placements.
@@ -122,14 +122,14 @@ impl Selection {
                 // is there to remove: while the study is in progress a placement is used whole.
                 let is_done = |i: usize| results.finished.contains_key(&results.plan[i].run_id);
                 let placements_of = |rows: &mut dyn Iterator<Item = usize>| {
-                    let mut p: Vec<u64> = rows.map(|i| results.plan[i].seed_placement).collect();
+                    let mut p: Vec<u64> = rows.map(|i| results.plan[i].seeds.placement).collect();
                     p.sort_unstable();
                     p.dedup();
                     p
                 };
                 let open = placements_of(&mut (0..n_planned).filter(|&i| !is_done(i)));
                 let placements = placements_of(&mut (0..n_planned));
-                let held = |i: usize| open.binary_search(&results.plan[i].seed_placement).is_ok();
+                let held = |i: usize| open.binary_search(&results.plan[i].seeds.placement).is_ok();
                 sel.rows = (0..n_planned).filter(|&i| ok(i) && !held(i)).collect();
                 sel.n_used = sel.rows.len();
                 sel.n_dropped = n_ok - sel.n_used;
@@ -160,14 +160,14 @@ fn design(results: &Results) -> Design {
         let inputs = results.inputs.iter().filter(|i| named.contains(&i.as_str())).cloned().collect();
         return Design::Saltelli { inputs };
     }
-    let distinct = |f: &dyn Fn(&super::read::PlannedRun) -> u64| {
+    let distinct = |f: &dyn Fn(&crate::results::PlannedRun) -> u64| {
         let mut v: Vec<u64> = results.plan.iter().map(f).collect();
         v.sort_unstable();
         v.dedup();
         v.len()
     };
     let samples = distinct(&|r| r.sample);
-    let placements = distinct(&|r| r.seed_placement);
+    let placements = distinct(&|r| r.seeds.placement);
     let replicates = distinct(&|r| r.replicate);
     let cells = {
         let mut v: Vec<(u64, u64)> = results.plan.iter().map(|r| (r.sample, r.replicate)).collect();

@@ -3,7 +3,7 @@
 //! and for a nested design the split of the variance between placement and parameters. Every
 //! measure carries a bootstrap interval.
 
-use super::read::Results;
+use crate::results::Results;
 use super::selection::{Design, Selection};
 use super::{Estimate, Options};
 use crate::stats;
@@ -105,7 +105,7 @@ pub fn correlations(e: &Inputs, notes: &mut Vec<String>) -> Vec<Correlations> {
             .iter()
             .map(|n| {
                 let j = e.input_index(n);
-                rows.iter().map(|&i| e.results.plan[i].inputs[j]).collect()
+                rows.iter().map(|&i| e.results.plan[i].values[j]).collect()
             })
             .collect();
         if !varies(&y) {
@@ -201,11 +201,11 @@ fn crossed_split(e: &Inputs, notes: &mut Vec<String>) -> Vec<VarianceSplit> {
         }
         let param: Vec<usize> = rows.iter().map(|r| e.results.plan[r.0].sample as usize).collect();
         // Placements are told apart by their seed: the same seed is the same initial packing.
-        let mut seeds: Vec<u64> = rows.iter().map(|r| e.results.plan[r.0].seed_placement).collect();
+        let mut seeds: Vec<u64> = rows.iter().map(|r| e.results.plan[r.0].seeds.placement).collect();
         seeds.sort_unstable();
         seeds.dedup();
         let placement: Vec<usize> =
-            rows.iter().map(|r| seeds.binary_search(&e.results.plan[r.0].seed_placement).expect("listed")).collect();
+            rows.iter().map(|r| seeds.binary_search(&e.results.plan[r.0].seeds.placement).expect("listed")).collect();
         let v = stats::variance_split::variance_split_crossed_bootstrap(&param, &placement, &y, &e.options.bootstrap(e.seed(super::VARIANCE_STREAM, k)));
         if v.split.params < 2 || v.split.placements < 2 {
             notes.push(format!("`{name}`: fewer than 2 parameter samples with every placement ok: no variance split"));

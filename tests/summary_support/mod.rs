@@ -76,13 +76,34 @@ pub fn write(dir: &Path, study_toml: &str, inputs: &[&str], outputs: &[&str], ro
     let inputs: Vec<String> = inputs.iter().map(|s| s.to_string()).collect();
     let outputs: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
     std::fs::write(dir.join("study.toml"), study_toml).unwrap();
+    // The manifest as `uq plan` writes it: every input a uniform over its planned range (the
+    // summaries read only names, ranges and ties from it), the design from the study file.
+    let study: toml::Table = toml::from_str(study_toml).unwrap_or_default();
+    let design = study.get("design").map(|d| serde_json::to_value(d).unwrap()).unwrap_or(serde_json::json!({"kind": "mc", "n": rows.len()}));
+    let notes: Vec<serde_json::Value> = inputs
+        .iter()
+        .enumerate()
+        .map(|(j, n)| {
+            let (lo, hi) = rows.iter().map(|r| r.inputs[j]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+            serde_json::json!({"name": n, "dist": {"dist": "uniform", "low": lo, "high": hi}, "mean": 0.5 * (lo + hi), "sd": (hi - lo) / 12f64.sqrt(), "planned_min": lo, "planned_max": hi})
+        })
+        .collect();
     let manifest = serde_json::json!({
         "study": "test-study",
-        "seed": 7,
-        "inputs": inputs.iter().map(|n| serde_json::json!({"name": n})).collect::<Vec<_>>(),
+        "study_sha256": "",
+        "scene_sha256": null,
+        "model": "test",
+        "seed": study.get("seed").and_then(|s| s.as_integer()).unwrap_or(7),
+        "design": design,
+        "inputs": notes,
+        "varied": inputs,
         "outputs": outputs,
         "primary_outputs": outputs,
+        "n_samples": rows.len(),
         "n_runs": rows.len(),
+        "claim_chunk": 1,
+        "code_version": uq::CODE_VERSION,
+        "friction": [],
     });
     std::fs::write(dir.join("manifest.json"), serde_json::to_string_pretty(&manifest).unwrap()).unwrap();
     write_parquet(&dir.join("plan.parquet"), plan_columns(&rows.iter().collect::<Vec<_>>(), &inputs));

@@ -88,8 +88,8 @@ pub struct Gate {
 pub struct Fill {
     /// Top of the placement region; 0 sizes it from the count and the box ([`SceneConfig::resolved`]).
     pub top: f64,
-    /// > 0: the number of spheres is chosen so that the fill settles to about this multiple of
-    /// `box.length` (instead of `particles.count`); absent from a file means 0, off.
+    /// Above 0, the number of spheres is chosen so that the fill settles to about this multiple
+    /// of `box.length` (instead of `particles.count`); absent from a file means 0, off.
     #[serde(default)]
     pub height_ratio: f64,
     pub time_limit: f64,
