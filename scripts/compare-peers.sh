@@ -5,12 +5,12 @@
 #
 # 1. Installs LAMMPS and LIGGGHTS from Debian if `lmp` / `liggghts` are missing (timed).
 # 2. Takes uq's initial placement (seed S) and dt from `uq sim`, and the contact constants from
-#    the scene file (scripts/peers/peers.py derives them a second time from DESIGN.md's formulas).
+#    the scene file (scripts/peers/peers.py derives them a second time from docs/physics.md's formulas).
 # 3. Checks the physics first: a head-on collision of two spheres in each peer must give the
 #    requested restitution (force clamped at zero) within uq's own tolerance at t_c/20 (1 %);
 #    uq's figure is `uq verify`'s. Exits 1 if a peer fails.
 # 4. Runs uq, LAMMPS, LIGGGHTS, uq again, alternately (N rounds): uq until the heap rests (its own rule),
-#    the peers for a fixed time (fill 0.6 s + gate lift 0.5 s + open 1.0 s, issue 7), and prints
+#    the peers for a fixed time (fill 0.6 s + gate lift 0.5 s + open 1.0 s), and prints
 #    particle-steps per CPU second (user + sys of the process: the machine may be shared), the
 #    ratios, the wall time of each whole run and the angle each code measured (the peers' final
 #    state measured by studies/lammps/repose_angle.py, uq's method).

@@ -1,4 +1,4 @@
-//! Numerical V&V (issue 5): the binary collision's error-against-cost ladder, the largest stable
+//! Numerical V&V: the binary collision's error-against-cost ladder, the largest stable
 //! step of a settled pile, and the shipped sweep studies.
 
 mod scene_support;

@@ -1,4 +1,4 @@
-//! Stability on stiff and extreme cases (issue 5): repose-box runs at the edges of the inputs'
+//! Stability on stiff and extreme cases: repose-box runs at the edges of the inputs'
 //! ranges, each on a tiny box (40 spheres, E = 2e6 Pa unless the case is about stiffness, short
 //! time limits) so the whole file stays under ~90 s of CPU. Each case asserts its expected
 //! outcome: a finite, physically sane result whose energy balance closes, or a clear status and

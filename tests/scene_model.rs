@@ -1,4 +1,4 @@
-//! The repose box as a model, on a tiny scene (60 spheres): the stages end as DESIGN.md 3 says,
+//! The repose box as a model, on a tiny scene (60 spheres): the stages end as docs/physics.md (Rest rule) says,
 //! runs are bitwise reproducible, and a settled placement is reused exactly when (and only
 //! when) the fill-stage inputs agree.
 

@@ -49,7 +49,7 @@ fn ishigami_and_sobol_g_evaluate_their_formulas() {
 
 #[test]
 fn exact_indices_are_consistent() {
-    // G function: S1 sums below 1 (interactions), ST above; the coefficients
+    // G function: S1 sums below 1 (interactions), ST above; the usual coefficients
     let g = SobolG::new(vec![78.0, 12.0, 0.5, 2.0, 97.0, 33.0]).unwrap();
     let (s1, st) = (g.first_order(), g.total_order());
     assert!(s1.iter().sum::<f64>() < 1.0 && st.iter().sum::<f64>() > 1.0);

@@ -1,7 +1,7 @@
 //! Sobol indices from a Saltelli design against the exact indices of the Ishigami and Sobol G
 //! functions.
 //!
-//! Tolerance 0.02 (the issue's): at N = 8192 with a scrambled Sobol base the estimators'
+//! Tolerance 0.02: at N = 8192 with a scrambled Sobol base the estimators'
 //! errors are below 1e-3 here (measured), so 0.02 fails only for a wrong estimator or a broken design.
 
 use std::f64::consts::PI;
@@ -24,7 +24,7 @@ fn ishigami_indices_within_002_of_exact() {
     });
     let s = sobol_indices(&out);
     let (s1, st) = (model.first_order(), model.total_order());
-    // the rounded exact values, to be sure the formulas are the ones it means
+    // the published rounded exact values, to be sure the formulas are the ones meant
     for (a, b) in s1.iter().zip([0.3139, 0.4424, 0.0]).chain(st.iter().zip([0.5576, 0.4424, 0.2437])) {
         assert!((a - b).abs() < 1e-4, "{a} vs {b}");
     }

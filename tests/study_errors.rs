@@ -174,6 +174,34 @@ fn a_changed_study_is_refused_against_its_plan() {
     assert!(super_parts_empty(&root.join("results/good")));
 }
 
+#[test]
+fn comments_do_not_change_a_plan_and_summary_tables_update_it_without_touching_runs() {
+    let root = scratch("errors-identity");
+    write(&root, "study.toml", GOOD);
+    uq_ok(&root, &["plan", "study.toml"]);
+    uq_ok(&root, &["run", "results/good", "--jobs", "1"]);
+    let parts_before = parts(&root.join("results/good"));
+    let plan = std::fs::read(root.join("results/good/plan.parquet")).unwrap();
+
+    // A comment and another layout: the same study.
+    write(&root, "study.toml", &format!("# a note on the study\n{}", GOOD.replace("n = 8", "n   =   8  # samples")));
+    let out = String::from_utf8(uq_ok(&root, &["plan", "study.toml"]).stdout).unwrap();
+    assert!(out.contains("nothing to do"), "{out}");
+    uq_ok(&root, &["run", "study.toml"]);
+
+    // A [validation] table added after the runs: the frozen study takes it, the runs stay.
+    let with_validation = format!("{GOOD}\n[validation]\noutput = \"y\"\nexperiment = {{ mean = 3.5, sd = 3.7 }}\nu_num = 0.1\n");
+    write(&root, "study.toml", &with_validation);
+    let out = String::from_utf8(uq_ok(&root, &["plan", "study.toml"]).stdout).unwrap();
+    assert!(out.contains("[validation] and [levels] were updated"), "{out}");
+    assert_eq!(std::fs::read_to_string(root.join("results/good/study.toml")).unwrap(), with_validation);
+    assert_eq!(std::fs::read(root.join("results/good/plan.parquet")).unwrap(), plan, "the plan is untouched");
+    assert_eq!(parts(&root.join("results/good")), parts_before, "no run is redone");
+    uq_ok(&root, &["run", "results/good"]); // the folder still opens: its hash was updated with it
+    let summary: serde_json::Value = serde_json::from_slice(&uq_ok(&root, &["summarize", "results/good", "--json"]).stdout).unwrap();
+    assert_eq!((summary["validation"]["D"].as_f64(), summary["validation"]["u_num"].as_f64()), (Some(3.5), Some(0.1)), "{}", summary["validation"]);
+}
+
 fn super_parts_empty(results: &Path) -> bool {
     parts(results).is_empty()
 }

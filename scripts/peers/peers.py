@@ -10,7 +10,7 @@
   peers.py loop LOG                   "particle_steps loop_seconds" from a LAMMPS-style log (thermo: step time atoms)
 
 The contact constants are derived here a second time, independently of uq's code, from the
-formulas of DESIGN.md section 1: K_n = pi rbar^2 E / L, K_t = r_K K_n, the damping ratio from the
+formulas of docs/physics.md: K_n = pi rbar^2 E / L, K_t = r_K K_n, the damping ratio from the
 restitution by the Schwager & Poeschel relation (inverted by bisection), gamma_n = C_n / m* =
 2 zeta w0, mu = tan(static friction angle). The collision check of compare-peers.sh shows that
 the peers then reproduce uq's restitution.

@@ -22,6 +22,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         PlanOutcome::AlreadyPlanned => {
             println!("{} already holds this plan ({} runs): nothing to do", dir.display(), plan.runs.len());
         }
+        PlanOutcome::SummaryTablesUpdated => {
+            println!("{} holds this plan ({} runs); its [validation] and [levels] were updated, no run changed", dir.display(), plan.runs.len());
+        }
         PlanOutcome::Written => {
             let varied: Vec<&str> = study.varied().map(|i| i.name.as_str()).collect();
             println!(

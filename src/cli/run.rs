@@ -54,10 +54,13 @@ fn resolve(path: &Path) -> anyhow::Result<PathBuf> {
     let dir = default_dir(&study);
     let manifest = crate::results::manifest::read_manifest(&dir)
         .map_err(|_| anyhow::anyhow!("{} is not planned yet: run `uq plan {}` first", path.display(), path.display()))?;
-    if manifest.study_sha256 != crate::results::sha256_hex(study.source.as_bytes()) {
+    let frozen = std::fs::read_to_string(dir.join(crate::results::STUDY_FILE)).unwrap_or_default();
+    if manifest.study_sha256 != crate::results::sha256_hex(study.source.as_bytes())
+        && crate::results::study_identity(&frozen, &study.source) != crate::results::StudyIdentity::Same
+    {
         return Err(crate::error::InputError::new(
             "",
-            format!("the study changed since it was planned into {}; plan it into a new folder (--out)", dir.display()),
+            format!("the study changed since it was planned into {}; plan it into a new folder (--out), or `uq plan` it again if only its [validation] or [levels] changed", dir.display()),
         )
         .in_file(path)
         .into());

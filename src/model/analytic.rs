@@ -1,5 +1,4 @@
 //! Analytic test models (Ishigami, Sobol G) with exact sensitivity indices.
-//! Owned by the study-runner work (issue 4); written by the statistics work.
 //!
 //! They let the UQ machinery be checked against known answers in seconds. Each takes an optional
 //! per-run delay (the input `delay_s`, else the model's own `delay`) that sleeps in small steps,

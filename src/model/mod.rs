@@ -6,6 +6,7 @@
 
 pub mod analytic;
 pub mod command;
+pub mod noop;
 pub mod repose;
 
 pub use uq_base::Status;

@@ -22,10 +22,50 @@ pub fn default_dir(study: &Study) -> PathBuf {
 }
 
 /// What `uq plan` did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlanOutcome {
     Written,
     /// The folder already holds this very plan (same study and scene): nothing to do.
     AlreadyPlanned,
+    /// The folder holds this plan and only the study's `[validation]` or `[levels]` changed:
+    /// the frozen study took them, the runs are untouched.
+    SummaryTablesUpdated,
+}
+
+/// How a study file compares with the one a folder was planned from. Comments and layout never
+/// count; the `[validation]` and `[levels]` tables are read only by `uq summarize`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StudyIdentity {
+    Same,
+    SummaryTablesDiffer,
+    Different,
+}
+
+/// The tables of a study file that decide no run.
+const SUMMARY_TABLES: [&str; 2] = ["validation", "levels"];
+
+/// Compares two study files' contents (not their bytes).
+pub fn study_identity(planned: &str, now: &str) -> StudyIdentity {
+    let (Ok(mut a), Ok(mut b)) = (planned.parse::<toml::Table>(), now.parse::<toml::Table>()) else {
+        return if planned == now { StudyIdentity::Same } else { StudyIdentity::Different };
+    };
+    if a == b {
+        return StudyIdentity::Same;
+    }
+    for t in SUMMARY_TABLES {
+        a.remove(t);
+        b.remove(t);
+    }
+    if a == b { StudyIdentity::SummaryTablesDiffer } else { StudyIdentity::Different }
+}
+
+/// Whether the frozen scene file and `now` (a scene file's bytes) set every field alike.
+fn same_scene_fields(frozen: &Path, now: Option<&[u8]>) -> bool {
+    let parse = |bytes: &[u8]| std::str::from_utf8(bytes).ok().and_then(|t| uq_scene::SceneConfig::from_toml_str(t).ok());
+    match (fs::read(frozen).ok().as_deref().and_then(parse), now.and_then(parse)) {
+        (Some(a), Some(b)) => a == b,
+        _ => false,
+    }
 }
 
 /// Writes the results folder for `study` at `dir`, or refuses if `dir` holds a different plan.
@@ -56,14 +96,26 @@ pub fn write_plan(study: &Study, plan: &Plan, dir: &Path) -> anyhow::Result<Plan
     };
     if dir.join(MANIFEST_FILE).exists() {
         let old = read_manifest(dir)?;
+        let same_scene = old.scene_sha256 == manifest.scene_sha256 || same_scene_fields(&dir.join(SCENE_FILE), scene.as_deref());
         // A folder planned before the command files were hashed records none: not compared.
         let same_files = old.command_sha256.is_none() || old.command_sha256 == manifest.command_sha256;
-        if old.study_sha256 == manifest.study_sha256 && old.scene_sha256 == manifest.scene_sha256 && same_files {
+        let frozen_study = fs::read_to_string(dir.join(STUDY_FILE)).unwrap_or_default();
+        let identity = study_identity(&frozen_study, &study.source);
+        if same_scene && same_files && identity == StudyIdentity::Same {
             return Ok(PlanOutcome::AlreadyPlanned);
         }
-        let what = if old.study_sha256 != manifest.study_sha256 {
+        if same_scene && same_files && identity == StudyIdentity::SummaryTablesDiffer {
+            // Only what `uq summarize` reads changed: the runs are the same, so the frozen study
+            // takes the new tables and the manifest its hash; nothing run is touched.
+            let mut updated = old.clone();
+            updated.study_sha256 = manifest.study_sha256.clone();
+            atomic::write(&dir.join(STUDY_FILE), study.source.as_bytes(), atomic::Durability::Synced)?;
+            atomic::write(&dir.join(MANIFEST_FILE), serde_json::to_string_pretty(&updated)?.as_bytes(), atomic::Durability::Synced)?;
+            return Ok(PlanOutcome::SummaryTablesUpdated);
+        }
+        let what = if identity == StudyIdentity::Different {
             "study file".to_string()
-        } else if old.scene_sha256 != manifest.scene_sha256 {
+        } else if !same_scene {
             "scene file".to_string()
         } else {
             let changed = changed_files(old.command_sha256.as_ref(), manifest.command_sha256.as_ref());

@@ -18,7 +18,7 @@ pub mod manifest;
 pub mod parts;
 pub mod planned;
 
-pub use folder::{PlanOutcome, Results, default_dir, write_plan};
+pub use folder::{PlanOutcome, Results, StudyIdentity, default_dir, study_identity, write_plan};
 pub use manifest::{Manifest, sha256_hex};
 pub use parts::{FinishedRun, PartIndex, Recorded, counts_over};
 pub use planned::PlannedRun;

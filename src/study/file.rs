@@ -280,7 +280,7 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     // Refused now, not when summarizing: a plan must not be written for a study whose report
     // cannot be made.
     if let Some(v) = &raw.validation {
-        let spec = crate::summary::parse_validation(v, path)?;
+        let spec = super::validation::parse_validation(v, path)?;
         let outputs = model.output_names();
         let named = std::iter::once(("validation.output", &spec.output))
             .chain(spec.outputs.iter().flatten().map(|o| ("validation.outputs", o)));
@@ -298,7 +298,7 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     }
     if let Some(v) = &raw.levels {
         let varied: Vec<String> = inputs.iter().filter(|i| i.is_varied()).map(|i| i.name.clone()).collect();
-        crate::summary::levels_spec::check(v, d.kind == DesignKind::Grid, &varied, &model.output_names(), raw.validation.is_some())?;
+        super::levels_spec::check(v, d.kind == DesignKind::Grid, &varied, &model.output_names(), raw.validation.is_some())?;
     }
     Ok(Study {
         path: path.to_path_buf(),

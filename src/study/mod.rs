@@ -6,10 +6,11 @@
 
 pub mod file;
 pub mod inputs;
-pub mod noop;
+pub mod levels_spec;
 pub mod plan;
 pub mod registry;
 pub mod sampling;
+pub mod validation;
 
 pub use file::Study;
 pub use plan::{Plan, PlannedRun};

@@ -1,7 +1,7 @@
 //! The models a study can name. Each entry says whether it needs a scene file and builds the
 //! [`Model`] (from the frozen scene copy when `uq run` builds it from a results folder).
 
-use super::noop::Noop;
+use crate::model::noop::Noop;
 use crate::error::{nearest, InputError};
 use crate::model::analytic::{Ishigami, Refinement, SobolG};
 use crate::model::repose::ReposeModel;

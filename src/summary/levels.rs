@@ -28,8 +28,7 @@ use crate::stats::convergence::{Behaviour, Gci, constant_ratio, gci, gci_series}
 use crate::stats::level_means::{LevelSamples, bootstrap_level_means};
 use std::path::Path;
 
-/// The run column of CPU seconds ([`crate::cpu_time`]), usable as `levels.cost`.
-pub const CPU_S: &str = "cpu_s";
+pub use crate::study::levels_spec::CPU_S;
 
 /// One level of the sweep.
 #[derive(Debug, Clone, PartialEq)]

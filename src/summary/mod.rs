@@ -13,16 +13,16 @@ pub mod figures;
 pub mod headline;
 pub mod levels;
 pub mod levels_report;
-pub mod levels_spec;
 pub mod output;
 pub mod report;
 pub mod selection;
 pub mod sensitivity;
-pub mod spec;
 pub mod tables;
 pub mod validation;
 
-pub use spec::{ValidationSpec, parse_validation};
+pub use crate::study::validation::{ValidationSpec, parse_validation};
+// The study layer's schemas, under the names the summary's files use for them.
+pub(crate) use crate::study::{levels_spec, validation as spec};
 
 use crate::error::InputError;
 use anyhow::Result;

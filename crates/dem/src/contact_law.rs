@@ -1,5 +1,5 @@
 //! The contact law (Yade's "law" functor), one for sphere-sphere and sphere-wall contacts
-//! (DESIGN section 1; the study's eq. 1-5):
+//! (docs/physics.md, The contact law; the study's eq. 1-5):
 //! - normal: `F_n = max(0, K_n s + C_n ds/dt)`, a contact never pulls;
 //! - tangential: incremental spring `F_s,e = F_s(t-dt) - K_s ds`, `ds` the tangential displacement
 //!   of the contact points in the step (rotation included), `K_s = r_K K_n`; the stored spring is

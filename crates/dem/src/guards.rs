@@ -1,4 +1,4 @@
-//! Run-time stability guards (DESIGN section 2): a step that finds non-finite state, an overlap
+//! Run-time stability guards (docs/physics.md, Time step and stability): a step that finds non-finite state, an overlap
 //! beyond a fraction of the radius, or energy appearing without a source fails with [`Unstable`],
 //! so a blown-up run never reports a number that looks like a result.
 //!

@@ -1,4 +1,4 @@
-//! Collision time, default and critical time step (DESIGN section 2).
+//! Collision time, default and critical time step (docs/physics.md, Time step and stability).
 //!
 //! For each contact type, on the stiffest pair the world holds (its lightest particle against a
 //! twin, and against a wall):

@@ -1,4 +1,4 @@
-//! The energy balance of a repose-box run, reported in its result row (DESIGN.md 2, issue 5).
+//! The energy balance of a repose-box run, reported in its result row (docs/physics.md, Energy balance).
 //!
 //! The engine's ledger ([`EnergyLedger`]) books the work of gravity and of moving walls and the
 //! dissipation since the world was built; the scene adds what leaves with removed particles.

@@ -43,7 +43,7 @@ fn heap(deg: f64, x_end: f64, jitter: f64, seed: u64) -> Vec<Disc> {
 /// The study's estimator on a heap whose surface centres lie on the line: the top centre is on
 /// the line, but the toe point (front-most x + r) sits short of where the centre line meets the
 /// floor by r (1/tan - 1), a bias of the definition itself: about +0.7 degree at 25 degrees for
-/// a 0.19 m heap of 5 mm particles, vanishing towards 45. 1 degree is the tolerance;
+/// a 0.19 m heap of 5 mm particles, vanishing towards 45. 1 degree is the tolerance asked of the estimators;
 /// it leaves margin for the jitter.
 #[test]
 fn both_estimators_recover_known_slopes_within_one_degree() {

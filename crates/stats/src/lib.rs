@@ -1,5 +1,4 @@
 //! Pure statistics: distributions, designs, sensitivity and Sobol indices, bootstrap, validation.
-//! Owned by the statistics work (issue 4).
 //!
 //! Everything here is a function of slices and seeds: no files, no threads, no global state.
 //! `docs/statistics.md` states the formulas, conventions and measured costs.

@@ -1,7 +1,7 @@
 //! Head-on binary collisions: the engine must reproduce the requested restitution (the first
-//! verification case of DESIGN section 1), and its error must fall as `dt` shrinks.
+//! verification case of docs/physics.md, Restitution and the damping ratio), and its error must fall as `dt` shrinks.
 //!
-//! Tolerance 0.2 % at `dt = t_c/200` (issue 2). Why it can be met: the Schwager-Poeschel relation
+//! Tolerance 0.2 % at `dt = t_c/200`. Why it can be met: the Schwager-Poeschel relation
 //! is exact for the clamped linear spring-dashpot, so the only error is the time discretisation —
 //! velocity Verlet with the dashpot seeing half-step velocities, and contact onset/end falling
 //! between steps — both vanish as `dt -> 0`. The observed order is measured, not assumed, on the

@@ -1,6 +1,6 @@
 //! Conservation: with no damping (e = 1), no friction (0 deg), no gravity, a box of colliding
 //! spheres keeps its total energy (kinetic + elastic), and without walls its momentum.
-//! Issue 2 case 4: 10^5 steps.
+//! 10^5 steps.
 
 use super::{DENSITY, RADIUS, Record, params};
 use uq_dem::{ParticleSpec, TimeStep, Vec3, Wall, World, WorldConfig};

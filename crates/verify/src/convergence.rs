@@ -1,4 +1,4 @@
-//! Error against cost for the binary collision (DESIGN section 6): the restitution error of a
+//! Error against cost for the binary collision (docs/numerics.md): the restitution error of a
 //! head-on sphere-sphere (e = 0.809) and sphere-wall (e = 0.79) collision on a constant-ratio
 //! ladder `dt = t_c / n_c`, `n_c` = 5 ... 160, each beside its wall time per collision, with the observed order
 //! and Richardson's extrapolation / Roache's GCI of the three finest steps

@@ -1,4 +1,4 @@
-//! Dense packings stiffen (DESIGN section 2): the largest stable `dt` of a settled pile, found by
+//! Dense packings stiffen (docs/physics.md, Time step and stability): the largest stable `dt` of a settled pile, found by
 //! bisection, against the single-contact critical step the engine derives
 //! ([`uq_dem::timestep`]). A particle pressed by `k` contacts responds with about `k` times
 //! one contact's stiffness (and damping), so the pile's fastest mode is faster than one

@@ -1,6 +1,6 @@
 //! Tangential law against rigid-body mechanics: a sphere sliding into rolling on a plane, and a
 //! sphere on an incline sticking (rolling without slip) or slipping, on each side of the
-//! threshold `tan theta = 3.5 mu_s` (DESIGN section 1; issue 2 cases 2 and 3).
+//! threshold `tan theta = 3.5 mu_s` (docs/physics.md, Tangential).
 //!
 //! Materials: the default scene's particle-wall pair (e = 0.79, 27.2 deg static, 16.5 deg dynamic,
 //! E = 2e8 Pa, r_K = 2/7), dt = t_c/20 as the scene runs. The sphere starts at its equilibrium
@@ -75,7 +75,7 @@ fn sliding_run() -> SlidingRun {
 
 // Rolling speed after sliding: `5/7 v0` (angular momentum about the contact point is conserved).
 // Time at which sliding ends: `2 v0 / (7 mu_d g)`, from the interpolated zero crossing of the
-// slip speed. Tolerance 1e-3 for both (issue 2 accepts 0.5 % and 1 %): the errors left are a
+// slip speed. Tolerance 1e-3 for both (0.5 % and 1 % are asked): the errors left are a
 // fraction of one step over the sliding time (`dt / t ~ 4e-5`) and the residual oscillation of
 // the undamped tangential spring (~2e-4 of the speed, averaged out); measured ~1e-5 and below.
 
@@ -106,7 +106,7 @@ pub const SLIP_RATIO: f64 = 1.05;
 
 /// Incline below the threshold: rolls without slip at `5/7 g sin theta` (static friction holds);
 /// above it: slides with `g (sin theta - mu_d cos theta)` (dynamic friction acts). Tolerance
-/// 1e-3 (issue 2 accepts 0.5 %): the forces are constant once the tilt is on, so velocity Verlet
+/// 1e-3 (0.5 % is asked): the forces are constant once the tilt is on, so velocity Verlet
 /// is exact up to the residual tangential oscillation, which the slope fit averages out
 /// (measured 1e-7 and below).
 pub fn incline() -> Vec<Record> {

@@ -1,5 +1,5 @@
 //! The Schwager-Poeschel restitution relation against its published check values
-//! (DESIGN section 1), and the inversion round trip.
+//! (docs/physics.md, Restitution and the damping ratio), and the inversion round trip.
 
 use super::Record;
 use uq_dem::restitution::{DampingRelation, damping_from_restitution, restitution_from_damping};
@@ -7,7 +7,7 @@ use std::time::Instant;
 
 /// `e(zeta)` at the three check values, and the classical relation at `zeta = 0.5`. The closed
 /// forms are exact, so the tolerance is a few ulps (1e-12) for the exact values and the 5
-/// printed digits (5e-5 relative) where DESIGN gives a rounded number.
+/// printed digits (5e-5 relative) where the check value is given rounded.
 pub fn check_values() -> Vec<Record> {
     let sp = DampingRelation::SchwagerPoeschel;
     let t = Instant::now();
@@ -21,7 +21,7 @@ pub fn check_values() -> Vec<Record> {
             "",
         ),
         Record::compare("schwager-poeschel e(zeta=1) = exp(-2)", (-2.0f64).exp(), restitution_from_damping(1.0, sp), 1e-12, t, ""),
-        Record::compare("schwager-poeschel e(zeta=0.5) = 0.29844", 0.29844, restitution_from_damping(0.5, sp), 5e-5, t, "DESIGN's 5 digits"),
+        Record::compare("schwager-poeschel e(zeta=0.5) = 0.29844", 0.29844, restitution_from_damping(0.5, sp), 5e-5, t, "the check value's 5 digits"),
         Record::compare(
             "classical e(zeta=0.5) = 0.16303",
             0.16303,

@@ -1,4 +1,4 @@
-//! Conservation without damping, friction or gravity over 10^5 steps (issue 2, case 4).
+//! Conservation without damping, friction or gravity over 10^5 steps.
 
 use uq_verify::conservation;
 

@@ -1,4 +1,4 @@
-//! Tangential law: sliding into rolling, incline stick and slip (issue 2, cases 2 and 3).
+//! Tangential law: sliding into rolling, incline stick and slip.
 
 use uq_verify::friction;
 

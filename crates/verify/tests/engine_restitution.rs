@@ -1,4 +1,4 @@
-//! Restitution: the Schwager-Poeschel relation and binary collisions (issue 2, case 1).
+//! Restitution: the Schwager-Poeschel relation and binary collisions.
 
 use uq_dem::restitution::{DampingRelation, damping_from_restitution, restitution_from_damping};
 use uq_verify::collision::{self, LADDER, PP_RESTITUTIONS, PW_RESTITUTION, TOLERANCE};
@@ -7,7 +7,7 @@ const SP: DampingRelation = DampingRelation::SchwagerPoeschel;
 
 #[test]
 fn schwager_poeschel_check_values() {
-    // DESIGN section 1: exact closed forms at 1/sqrt2 and 1, five digits at 0.5.
+    // docs/physics.md: exact closed forms at 1/sqrt2 and 1, five digits at 0.5.
     assert!((restitution_from_damping(std::f64::consts::FRAC_1_SQRT_2, SP) - (-std::f64::consts::FRAC_PI_2).exp()).abs() < 1e-15);
     assert_eq!(restitution_from_damping(1.0, SP), (-2.0f64).exp());
     assert!((restitution_from_damping(0.5, SP) - 0.29844).abs() < 5e-6);
@@ -57,7 +57,7 @@ fn inversion_round_trip_to_machine_precision() {
 
 #[test]
 fn binary_collisions_reproduce_restitution() {
-    // 0.2 % at t_c/200 (issue 2) on the worst of 8 onset phases.
+    // 0.2 % at t_c/200 on the worst of 8 onset phases.
     for &e in &PP_RESTITUTIONS {
         let m = collision::worst_phase(e, 200.0, collision::measure_pp);
         assert!(((m - e) / e).abs() < TOLERANCE, "sphere-sphere e = {e}: measured {m}");

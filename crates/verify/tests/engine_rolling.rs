@@ -1,4 +1,4 @@
-//! Rolling resistance (issue 9): the EPSD torque against rigid-body mechanics (through the same
+//! Rolling resistance: the EPSD torque against rigid-body mechanics (through the same
 //! functions as `uq verify --only rolling`), its energy in the ledger, and a model without it
 //! (both coefficients 0, or the friction 0 with a damping ratio) bit for bit the study's model.
 

@@ -1,4 +1,4 @@
-//! Stability refusal, run-time guards and bad input (issue 2, case 5 and "bad input").
+//! Stability refusal, run-time guards and bad input.
 
 use uq_dem::{ContactParams, ParticleSpec, Stiffness, TimeStep, Vec3, Wall, World, WorldConfig};
 use uq_verify::stability;

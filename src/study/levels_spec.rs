@@ -19,9 +19,12 @@
 //! target = "experiment"      # a number, or "experiment" (the [validation] experiment mean; the default)
 //! ```
 
-use super::spec::{number, unknown};
+use super::validation::{number, unknown};
 use crate::error::InputError;
 use std::path::Path;
+
+/// The cost every run records whatever its model: its CPU seconds (a result row's `cpu_s`).
+pub const CPU_S: &str = "cpu_s";
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct LevelsSpec {
@@ -211,7 +214,7 @@ pub fn check(value: &toml::Value, grid: bool, varied: &[String], outputs: &[Stri
     if let Some(o) = &spec.output {
         is_output("levels.output", o)?;
     }
-    if let Some(o) = spec.cost.as_deref().filter(|&o| o != super::levels::CPU_S) {
+    if let Some(o) = spec.cost.as_deref().filter(|&o| o != CPU_S) {
         is_output("levels.cost", o)?;
     }
     if let Some(c) = &spec.convergence {

@@ -67,7 +67,7 @@ pub struct Unum {
 }
 
 /// `u_num = { from = "<results folder>", level = ... }`: taken when summarizing from the
-/// convergence analysis of another (levels) study, see [`super::levels::u_num_from`].
+/// convergence analysis of another (levels) study, see `uq::summary::levels::u_num_from`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnumFrom {
     /// The results folder, relative to the current directory (as `uq summarize`'s own argument).
