@@ -1,9 +1,11 @@
-//! Analytic test models (Ishigami, Sobol G) with exact sensitivity indices.
+//! Analytic test models (Ishigami, Sobol G, linear) with exact sensitivity indices.
 //!
 //! They let the UQ machinery be checked against known answers in seconds. Each takes an optional
 //! per-run delay (the input `delay_s`, else the model's own `delay`) that sleeps in small steps,
 //! polling the run's cancel flag and deadline, so resume and kill tests can interrupt a run in the
-//! middle.
+//! middle; and an optional noise (the input `noise_sd`): a standard normal drawn from the run's
+//! placement seed, times `noise_sd`, is added to the output, so a noisy model scatters across
+//! placements the way a DEM heap does while its noise-free part keeps its exact indices.
 
 use super::{Model, RunContext, RunInputs, RunOutput, Status};
 use crate::error::InputError;
@@ -13,6 +15,9 @@ use std::time::{Duration, Instant};
 
 /// The input that overrides a model's per-run delay, in seconds.
 pub const DELAY_INPUT: &str = "delay_s";
+
+/// The input that adds `noise_sd` times a standard normal (from the placement seed) to `y`.
+pub const NOISE_INPUT: &str = "noise_sd";
 
 /// How often a delayed run looks at its cancel flag and deadline.
 const POLL: Duration = Duration::from_millis(5);
@@ -59,7 +64,22 @@ fn xs(inputs: &RunInputs, k: usize) -> Result<Vec<f64>, RunOutput> {
         .collect()
 }
 
-/// Evaluates `f` after the delay, as a one-output run.
+/// The standard normal of a run's placement seed: runs that share a placement share it.
+pub fn placement_normal(inputs: &RunInputs) -> f64 {
+    use crate::stats::seed::{rng, standard_normal};
+    standard_normal(&mut rng(inputs.seeds.placement))
+}
+
+/// The noise the `noise_sd` input adds to a run's output (0 without the input).
+fn noise_of(inputs: &RunInputs) -> Result<f64, RunOutput> {
+    match inputs.get(NOISE_INPUT) {
+        None => Ok(0.0),
+        Some(sd) if sd >= 0.0 && sd.is_finite() => Ok(if sd == 0.0 { 0.0 } else { sd * placement_normal(inputs) }),
+        Some(sd) => Err(failed(format!("{NOISE_INPUT} = {sd} is outside the allowed range [0, inf)"))),
+    }
+}
+
+/// Evaluates `f` after the delay, plus the run's noise, as a one-output run.
 fn run(
     inputs: &RunInputs,
     ctx: &RunContext,
@@ -70,8 +90,9 @@ fn run(
     let result = (|| {
         let delay = delay_of(inputs, default_delay)?;
         let x = xs(inputs, k)?;
+        let noise = noise_of(inputs)?;
         wait(delay, ctx)?;
-        Ok(f(&x))
+        Ok(f(&x) + noise)
     })();
     match result {
         Ok(y) => RunOutput { status: Status::Ok, message: String::new(), outputs: vec![("y".into(), y)] },
@@ -140,7 +161,7 @@ impl Ishigami {
 
 impl Model for Ishigami {
     fn input_names(&self) -> Vec<String> {
-        ["x1", "x2", "x3", "a", "b", DELAY_INPUT].map(String::from).to_vec()
+        ["x1", "x2", "x3", "a", "b", NOISE_INPUT, DELAY_INPUT].map(String::from).to_vec()
     }
     fn output_names(&self) -> Vec<String> {
         vec!["y".into()]
@@ -215,13 +236,60 @@ impl SobolG {
 
 impl Model for SobolG {
     fn input_names(&self) -> Vec<String> {
-        (1..=self.a.len()).map(|i| format!("x{i}")).chain([DELAY_INPUT.to_string()]).collect()
+        (1..=self.a.len()).map(|i| format!("x{i}")).chain([NOISE_INPUT.to_string(), DELAY_INPUT.to_string()]).collect()
     }
     fn output_names(&self) -> Vec<String> {
         vec!["y".into()]
     }
     fn evaluate(&self, inputs: &RunInputs, ctx: &RunContext) -> RunOutput {
         run(inputs, ctx, self.delay, self.a.len(), |x| self.value(x))
+    }
+}
+
+/// A linear model `y = sum_i b_i x_i` over `x1..x8` (an absent `x_i` counts 0; `b_i`, the input
+/// `b{i}`, is 1 unless given). With independent inputs its exact indices are
+/// `S1_i = ST_i = b_i^2 var(x_i) / sum_j b_j^2 var(x_j)` ([`Linear::indices`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Linear {
+    /// Default per-run delay (overridden by the `delay_s` input).
+    pub delay: Duration,
+}
+
+impl Linear {
+    /// How many inputs (and coefficients) the model has.
+    pub const K: usize = 8;
+
+    /// The exact first-order (= total) indices for coefficients `b` and input variances `var`.
+    pub fn indices(b: &[f64], var: &[f64]) -> Vec<f64> {
+        let parts: Vec<f64> = b.iter().zip(var).map(|(b, v)| b * b * v).collect();
+        let total: f64 = parts.iter().sum();
+        parts.iter().map(|p| p / total).collect()
+    }
+}
+
+impl Model for Linear {
+    fn input_names(&self) -> Vec<String> {
+        let xs = (1..=Self::K).map(|i| format!("x{i}"));
+        let bs = (1..=Self::K).map(|i| format!("b{i}"));
+        xs.chain(bs).chain([NOISE_INPUT.to_string(), DELAY_INPUT.to_string()]).collect()
+    }
+    fn output_names(&self) -> Vec<String> {
+        vec!["y".into()]
+    }
+    fn evaluate(&self, inputs: &RunInputs, ctx: &RunContext) -> RunOutput {
+        let result = (|| {
+            let delay = delay_of(inputs, self.delay)?;
+            let noise = noise_of(inputs)?;
+            wait(delay, ctx)?;
+            let y: f64 = (1..=Self::K)
+                .map(|i| inputs.get(&format!("b{i}")).unwrap_or(1.0) * inputs.get(&format!("x{i}")).unwrap_or(0.0))
+                .sum();
+            Ok(y + noise)
+        })();
+        match result {
+            Ok(y) => RunOutput { status: Status::Ok, message: String::new(), outputs: vec![("y".into(), y)] },
+            Err(out) => out,
+        }
     }
 }
 
@@ -258,7 +326,7 @@ impl Model for Refinement {
             out.outputs.push(("steps".into(), f64::NAN));
             return out;
         }
-        let z = crate::stats::normal::quantile(crate::stats::seed::uniform_open(&mut crate::stats::seed::rng(inputs.seeds.placement)));
+        let z = placement_normal(inputs);
         let y = get("y0", 40.0) + get("c", 1.0) * h.powf(get("p", 2.0)) + get("sigma", 0.0) * z;
         RunOutput { status: Status::Ok, message: String::new(), outputs: vec![("y".into(), y), ("steps".into(), 1.0 / h)] }
     }

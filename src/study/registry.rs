@@ -3,7 +3,7 @@
 
 use crate::model::noop::Noop;
 use crate::error::{nearest, InputError};
-use crate::model::analytic::{Ishigami, Refinement, SobolG};
+use crate::model::analytic::{Ishigami, Linear, Refinement, SobolG};
 use crate::model::repose::ReposeModel;
 use crate::model::Model;
 use std::path::Path;
@@ -35,6 +35,13 @@ pub const MODELS: &[ModelEntry] = &[
         fast: true,
         about: "Sobol G function of x1..x6 with a = 78, 12, 0.5, 2, 97, 33",
         build: |_| Ok(Box::new(SobolG::new(SOBOL_G_COEFFICIENTS.to_vec())?)),
+    },
+    ModelEntry {
+        name: "linear",
+        needs_scene: false,
+        fast: true,
+        about: "y = b1 x1 + ... + b8 x8 (b_i = 1 unless given; an absent x_i is 0): exact indices b_i^2 var(x_i) / sum",
+        build: |_| Ok(Box::new(Linear::default())),
     },
     ModelEntry {
         name: "refinement",

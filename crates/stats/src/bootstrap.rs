@@ -48,7 +48,7 @@ impl Interval {
 }
 
 /// A point estimate with its bootstrap interval.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Estimate {
     /// The estimate from the full sample.
     pub value: f64,
@@ -62,6 +62,11 @@ impl Estimate {
     /// An estimate with the interval `ci`.
     pub fn new(value: f64, ci: Interval) -> Self {
         Estimate { value, lo: ci.lo, hi: ci.hi }
+    }
+
+    /// Whether `x` lies in the interval `[lo, hi]`.
+    pub fn contains(&self, x: f64) -> bool {
+        self.lo <= x && x <= self.hi
     }
 }
 

@@ -12,6 +12,9 @@ use std::f64::consts::{FRAC_1_SQRT_2, SQRT_2};
 /// `1 / sqrt(2 pi)`.
 const FRAC_1_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
 
+/// `ln sqrt(2 pi)`.
+pub const LN_SQRT_2PI: f64 = 0.918_938_533_204_672_8;
+
 /// The standard normal density `phi(z)`.
 pub fn pdf(z: f64) -> f64 {
     if z.is_infinite() { 0.0 } else { FRAC_1_SQRT_2PI * (-0.5 * z * z).exp() }
@@ -25,6 +28,17 @@ pub fn cdf(z: f64) -> f64 {
 /// The upper tail `1 - Phi(z) = erfc(z / sqrt 2) / 2`, without the cancellation of `1 - cdf`.
 pub fn sf(z: f64) -> f64 {
     0.5 * erfc(z * FRAC_1_SQRT_2)
+}
+
+/// `ln Phi(z)`, finite far into the lower tail: below `z = -30`, where `Phi` nears underflow,
+/// the asymptotic series `ln phi(z) - ln(-z) + ln(1 - 1/z^2 + 3/z^4 - 15/z^6)` (Abramowitz &
+/// Stegun 26.2.12; the series' relative error is below 1e-10 there).
+pub fn log_cdf(z: f64) -> f64 {
+    if z > -30.0 {
+        return cdf(z).ln();
+    }
+    let r = 1.0 / (z * z);
+    -0.5 * z * z - LN_SQRT_2PI - (-z).ln() + (1.0 - r + 3.0 * r * r - 15.0 * r * r * r).ln()
 }
 
 /// The quantile `Phi^-1(p)` for `p` in [0, 1] (`-inf` at 0, `+inf` at 1, NaN outside).

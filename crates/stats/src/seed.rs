@@ -68,6 +68,12 @@ pub fn below(rng: &mut impl Rng, n: u64) -> u64 {
     }
 }
 
+/// A standard normal number by the inverse CDF of one [`uniform_open`] (one `next_u64` a draw,
+/// never infinite).
+pub fn standard_normal(rng: &mut impl Rng) -> f64 {
+    crate::normal::quantile(uniform_open(rng))
+}
+
 /// Shuffles `items` in place (Fisher-Yates with [`below`]).
 pub fn shuffle<T>(rng: &mut impl Rng, items: &mut [T]) {
     for i in (1..items.len()).rev() {

@@ -1,0 +1,258 @@
+//! Sobol indices of the surrogate's latent function over given input laws, with intervals
+//! from the surrogate's own uncertainty.
+//!
+//! **Estimators.** On a pick-freeze design of `N` base samples (independent blocks `A`, `B`, and
+//! `AB_i` = `A` with column `i` from `B`), with `f` centred on the mean of `f_A`, `f_B` and `V`
+//! their pooled variance: `S1_i = mean[f_B (f_ABi - f_A)] / V` (Saltelli et al. 2010, table 2
+//! (b)) and `ST_i = mean[(f_A - f_ABi)^2] / (2 V)` (Jansen 1999), the crate's `sobol_indices`
+//! rules. Both errors vanish with the input's effect (an inert input gets `+/-0.002` at
+//! `N = 8192`), where Janon et al.'s (2014) efficient `S1` keeps an error of `1/sqrt(N)` (`0.011`):
+//! screening out inert inputs matters more here than the last digit of the large indices.
+//!
+//! **Point values** are these on the posterior mean `m(x)` (the explained part of the output),
+//! on a large design (`base_samples`). The **noise share** is `sn2 / (sn2 + V)`.
+//!
+//! **Intervals** come from replicates that combine three uncertainties:
+//! 1. the latent function given the hyperparameters: posterior realisations `f_r` (Le Gratiet,
+//!    Cannamela & Iooss 2014; R's `sensitivity::sobolGP`), drawn by pathwise conditioning
+//!    (`pathwise`) so that each is a function that can be evaluated on a whole design;
+//! 2. the hyperparameters: the realisations are drawn under each of `refits` parametric-bootstrap
+//!    refits (`refit`), each conditioned on the original runs;
+//! 3. the Monte Carlo error of the point values: each replicate uses a bootstrap resample of the
+//!    large design's base samples (as `sobolGP`'s `nboot`).
+//!
+//! Each refit `b` gets its own small design (`realisation_samples` base samples), on which both
+//! its realisations and the fitted mean `m` are evaluated, and a replicate is the control
+//! variate `S(m; large design, resampled) + S(f_r; small design) - S(m; small design)`: the
+//! small design's Monte Carlo error is nearly the same for `f_r` and `m`, which differ only by
+//! the posterior deviation, and cancels, so the replicates vary by the posterior spread and not
+//! by the sampling error of a small design. Variances and the noise share are replicated the
+//! same way, with the refit's own noise variance.
+//!
+//! **The interval rule.** The replicates' percentile interval is the posterior (credible)
+//! interval of Le Gratiet et al. Its location is off wherever the truth is smoother than the
+//! process's realisations: a realisation adds small-scale variation in every direction, so its
+//! total indices sit above the mean's, most visibly for an input without interactions
+//! (`ST_i = S1_i`). Measured on noisy Ishigami (400 runs, 20 repeats each at noise sd 0.5 and
+//! 1.0), the percentile intervals covered `ST_2 = 0.4424` 15 and 10 times out of 20, and every
+//! other index 19-20 times; reflected about the point value (the basic bootstrap interval) they
+//! cover `ST_2` every time and `ST_3` only 9-12 times (its mean is too smooth: the `x3^4` term is
+//! shrunk). The default [`IntervalRule::Symmetric`] takes the longer side of the percentile
+//! interval on both sides of the point value, so it covers whichever way the truth lies; it is
+//! wider where the replicates are skewed (by 25-60 % on Ishigami) and the same where they are
+//! not. [`IntervalRule::Percentile`] gives the credible interval.
+//!
+//! **Costs** (`n` runs, `d` inputs): the large design needs `N (d + 2)` evaluations of the mean,
+//! `O(n d)` each; the refits cost the observed information once (`2 (d + 2)` likelihood
+//! gradients) and at most `refit_iter` BFGS iterations each (a factorisation and inverse,
+//! `O(n^3)`, per evaluation); each refit's realisations cost `O(m (n + F) R)` on its
+//! `m = realisation_samples (d + 2)` points.
+
+use crate::bootstrap::{Estimate, percentile_interval};
+use super::model::{Factor, Gp};
+use super::pathwise::Realisations;
+use super::random::{below, derive, rng, stream, uniform_open};
+
+/// One input's law as a map from `u` in (0, 1) to its unit-cube coordinate: the inverse CDF
+/// composed with the caller's scaling.
+pub type Marginal<'a> = &'a dyn Fn(f64) -> f64;
+
+/// How the replicates become an interval.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum IntervalRule {
+    /// The percentile interval of the replicates, widened to be symmetric about the point value
+    /// by its longer side: `value -/+ max(value - lo, hi - value)`.
+    #[default]
+    Symmetric,
+    /// The percentile interval of the replicates (Le Gratiet et al.'s credible interval).
+    Percentile,
+}
+
+/// How to compute the indices and their intervals.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SobolOptions {
+    /// Base samples `N` of the design on the mean function (point values). Default 16384.
+    pub base_samples: usize,
+    /// Base samples of each refit's design for its realisations. Default 256.
+    pub realisation_samples: usize,
+    /// Realisations per refit. Default 40.
+    pub realisations: usize,
+    /// Parametric-bootstrap refits; 0 draws every realisation from the fitted hyperparameters.
+    /// Default 30.
+    pub refits: usize,
+    /// BFGS iterations per refit. Default 4.
+    pub refit_iter: usize,
+    /// Random Fourier frequencies per prior draw. Default 300.
+    pub features: usize,
+    /// Coverage of the intervals. Default 0.95.
+    pub level: f64,
+    /// How replicates become intervals. Default symmetric.
+    pub rule: IntervalRule,
+    /// Seed of every draw.
+    pub seed: u64,
+}
+
+impl Default for SobolOptions {
+    fn default() -> Self {
+        SobolOptions {
+            base_samples: 16384,
+            realisation_samples: 256,
+            realisations: 40,
+            refits: 30,
+            refit_iter: 4,
+            features: 300,
+            level: 0.95,
+            rule: IntervalRule::Symmetric,
+            seed: 0,
+        }
+    }
+}
+
+/// Sobol indices of the latent function, with intervals.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SobolGp {
+    /// First-order indices `S1_i`.
+    pub s1: Vec<Estimate>,
+    /// Total indices `ST_i`.
+    pub st: Vec<Estimate>,
+    /// Variance of the latent function over the inputs, units of `y` squared.
+    pub variance: Estimate,
+    /// `noise variance / (noise variance + variance)`.
+    pub noise_share: Estimate,
+    /// Replicates behind each interval (`max(refits, 1) * realisations`).
+    pub replicates: usize,
+}
+
+/// Indices of one pick-freeze design's outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PickFreeze {
+    pub s1: Vec<f64>,
+    pub st: Vec<f64>,
+    pub variance: f64,
+}
+
+/// The pick-freeze design of `n` base samples: rows `A` (n), `B` (n), then `AB_i` (n each),
+/// row-major in the unit-cube coordinates given by `marginals`.
+pub(crate) fn pick_freeze_design(n: usize, marginals: &[Marginal], seed: u64) -> Vec<f64> {
+    let d = marginals.len();
+    let mut r = rng(seed);
+    let mut u = vec![0.0; 2 * n * d];
+    for v in &mut u {
+        *v = uniform_open(&mut r);
+    }
+    let (a, b) = u.split_at(n * d);
+    let mut x = Vec::with_capacity(n * d * (d + 2));
+    let map = |row: &[f64], out: &mut Vec<f64>| out.extend(row.iter().zip(marginals).map(|(v, m)| m(*v)));
+    for row in a.chunks(d) {
+        map(row, &mut x);
+    }
+    for row in b.chunks(d) {
+        map(row, &mut x);
+    }
+    for i in 0..d {
+        for (ra, rb) in a.chunks(d).zip(b.chunks(d)) {
+            let mut row = ra.to_vec();
+            row[i] = rb[i];
+            map(&row, &mut x);
+        }
+    }
+    x
+}
+
+/// The indices of outputs `f` on a pick-freeze design of `n` base samples (layout of
+/// [`pick_freeze_design`]), with multiplicities `w` of the base samples (`None`: all 1).
+pub(crate) fn pick_freeze(f: &[f64], n: usize, d: usize, w: Option<&[f64]>) -> PickFreeze {
+    let fa = &f[..n];
+    let fb = &f[n..2 * n];
+    let weight = |j: usize| w.map_or(1.0, |w| w[j]);
+    let total: f64 = (0..n).map(weight).sum();
+    let mean = (0..n).map(|j| weight(j) * (fa[j] + fb[j])).sum::<f64>() / (2.0 * total);
+    let ss: f64 = (0..n).map(|j| weight(j) * ((fa[j] - mean).powi(2) + (fb[j] - mean).powi(2))).sum();
+    let variance = ss / (2.0 * total - 1.0);
+    let mut s1 = vec![0.0; d];
+    let mut st = vec![0.0; d];
+    for i in 0..d {
+        let fab = &f[(2 + i) * n..(3 + i) * n];
+        let (mut first, mut total_effect) = (0.0, 0.0);
+        for j in 0..n {
+            let wj = weight(j);
+            let diff = fab[j] - fa[j];
+            first += wj * (fb[j] - mean) * diff;
+            total_effect += wj * diff * diff;
+        }
+        s1[i] = first / (total * variance);
+        st[i] = total_effect / (2.0 * total * variance);
+    }
+    PickFreeze { s1, st, variance }
+}
+
+/// Multinomial multiplicities of `n` draws from `0..n`.
+fn resample(r: &mut impl rand::Rng, n: usize, w: &mut [f64]) {
+    w.fill(0.0);
+    for _ in 0..n {
+        w[below(r, n as u64) as usize] += 1.0;
+    }
+}
+
+/// The Sobol indices of the surrogate's latent function over the input laws `marginals` (one
+/// per input), with intervals (see the module doc).
+pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
+    let d = gp.dim();
+    assert_eq!(marginals.len(), d, "one marginal per input");
+    let (kernel, mean) = (gp.data.kernel, gp.data.mean);
+    let y_var = gp.data.y_sd * gp.data.y_sd;
+    let nb = opts.base_samples;
+    let big_x = pick_freeze_design(nb, marginals, derive(opts.seed, stream::DESIGN, 0));
+    let big_f = gp.f.mean_std(kernel, mean, &big_x, d);
+    drop(big_x);
+    let point = pick_freeze(&big_f, nb, d, None);
+
+    let thetas = gp.refit_thetas(opts.refits, opts.refit_iter, opts.seed);
+    let refits: Vec<Factor> = thetas.iter().filter_map(|t| gp.factor_at(t)).collect();
+    // no refits asked for, or none factorised: the fitted hyperparameters alone
+    let sets: Vec<&Factor> = if refits.is_empty() { vec![&gp.f] } else { refits.iter().collect() };
+
+    let mut rep_s1 = vec![Vec::new(); d];
+    let mut rep_st = vec![Vec::new(); d];
+    let (mut rep_v, mut rep_share) = (vec![], vec![]);
+    let mut w = vec![0.0; nb];
+    let ns = opts.realisation_samples;
+    for (b, set) in sets.iter().enumerate() {
+        let b = b as u64;
+        let x = pick_freeze_design(ns, marginals, derive(opts.seed, stream::DESIGN, b + 1));
+        let base = pick_freeze(&gp.f.mean_std(kernel, mean, &x, d), ns, d, None);
+        let mut r = rng(derive(opts.seed, stream::REALISATION, b));
+        let real = Realisations::draw(set, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut r);
+        let values = real.at(set, kernel, mean, &x);
+        let mut boot = rng(derive(opts.seed, stream::RESAMPLE, b));
+        for col in values.column_iter() {
+            let s = pick_freeze(col.as_slice(), ns, d, None);
+            resample(&mut boot, nb, &mut w);
+            let big = pick_freeze(&big_f, nb, d, Some(&w));
+            for i in 0..d {
+                rep_s1[i].push(big.s1[i] + s.s1[i] - base.s1[i]);
+                rep_st[i].push(big.st[i] + s.st[i] - base.st[i]);
+            }
+            let v = big.variance + s.variance - base.variance;
+            rep_v.push(v * y_var);
+            rep_share.push(set.sn2 / (set.sn2 + v));
+        }
+    }
+    let replicates = rep_v.len();
+    let estimate = |value: f64, reps: &mut Vec<f64>| {
+        let ci = percentile_interval(reps, opts.level);
+        let (lo, hi) = (ci.lo, ci.hi);
+        match opts.rule {
+            IntervalRule::Percentile => Estimate { value, lo, hi },
+            IntervalRule::Symmetric => {
+                let half = (value - lo).max(hi - value);
+                Estimate { value, lo: value - half, hi: value + half }
+            }
+        }
+    };
+    let s1 = (0..d).map(|i| estimate(point.s1[i], &mut rep_s1[i])).collect();
+    let st = (0..d).map(|i| estimate(point.st[i], &mut rep_st[i])).collect();
+    let variance = estimate(point.variance * y_var, &mut rep_v);
+    let noise_share = estimate(gp.f.sn2 / (gp.f.sn2 + point.variance), &mut rep_share);
+    SobolGp { s1, st, variance, noise_share, replicates }
+}
