@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod plan;
+pub mod predict;
 pub mod run;
 pub mod sim;
 pub mod slurm;
@@ -39,6 +40,8 @@ pub enum Command {
     Status(status::Args),
     /// Turn a results folder into distribution, validation and sensitivity reports.
     Summarize(summarize::Args),
+    /// Evaluate a folder's saved surrogate: the predicted mean, its sd and the noise sd.
+    Predict(predict::Args),
     /// Plan (or reuse the plan), run what is missing, and summarize: a whole study in one command.
     Study(study::Args),
 }
@@ -73,6 +76,7 @@ pub fn main() -> ExitCode {
         Command::Slurm(a) => slurm::run(a),
         Command::Status(a) => status::run(a),
         Command::Summarize(a) => summarize::run(a),
+        Command::Predict(a) => predict::run(a),
         Command::Study(a) => study::run(a),
     };
     match result {

@@ -17,6 +17,13 @@ pub struct Args {
     /// Bootstrap resamples for every interval.
     #[arg(long, default_value_t = Options::default().bootstrap as u64, value_parser = clap::value_parser!(u64).range(10..=1_000_000))]
     pub bootstrap: u64,
+    /// Fit the Gaussian-process surrogate whatever the number of runs (by default it is fitted
+    /// from 10 runs per varied input on).
+    #[arg(long, conflicts_with = "no_surrogate")]
+    pub surrogate: bool,
+    /// Do not fit the surrogate.
+    #[arg(long)]
+    pub no_surrogate: bool,
     /// Another results folder to compare DIR with (repeat for more): distributions side by side,
     /// two-sample tests, paired differences, the variance split of two one-factor studies.
     #[arg(long = "compare", value_name = "OTHER")]
@@ -28,7 +35,12 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let options = Options { bootstrap: args.bootstrap as usize, ..Options::default() };
+    let surrogate = match (args.surrogate, args.no_surrogate) {
+        (true, _) => summary::surrogate::Mode::Always,
+        (_, true) => summary::surrogate::Mode::Never,
+        _ => summary::surrogate::Mode::Auto,
+    };
+    let options = Options { bootstrap: args.bootstrap as usize, surrogate, ..Options::default() };
     if args.compare.is_empty() {
         let (results, s) = summary::summarize(&args.dir, &options)?;
         let target = output::write(&args.dir, &results, &s)?;

@@ -240,6 +240,17 @@ impl Panel {
         }
     }
 
+    /// The area between `lo(x)` and `hi(x)` over the points `(x, lo, hi)`, skipping non-finite ones.
+    pub fn band(&self, svg: &mut Svg, points: &[(f64, f64, f64)], style: Style) {
+        let ok: Vec<&(f64, f64, f64)> = points.iter().filter(|(x, a, b)| x.is_finite() && a.is_finite() && b.is_finite()).collect();
+        if ok.len() < 2 {
+            return;
+        }
+        let upper = ok.iter().map(|&&(x, _, hi)| (self.px(x), self.py(hi)));
+        let lower = ok.iter().rev().map(|&&(x, lo, _)| (self.px(x), self.py(lo)));
+        svg.polygon(&upper.chain(lower).collect::<Vec<_>>(), style);
+    }
+
     /// A dot of radius `r` px at each finite point.
     pub fn dots(&self, svg: &mut Svg, points: &[(f64, f64)], r: f64, style: Style) {
         for &(x, y) in points.iter().filter(|(x, y)| x.is_finite() && y.is_finite()) {

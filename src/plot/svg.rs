@@ -74,6 +74,12 @@ impl Svg {
         let _ = writeln!(self.body, r#"<polyline points="{}" {}/>"#, pts.join(" "), style.attrs());
     }
 
+    /// A closed polygon (a filled band).
+    pub fn polygon(&mut self, points: &[(f64, f64)], style: Style) {
+        let pts: Vec<String> = points.iter().map(|(x, y)| format!("{},{}", num(*x), num(*y))).collect();
+        let _ = writeln!(self.body, r#"<polygon points="{}" {}/>"#, pts.join(" "), style.attrs());
+    }
+
     pub fn rect(&mut self, x: f64, y: f64, w: f64, h: f64, style: Style) {
         let _ = writeln!(
             self.body,

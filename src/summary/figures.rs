@@ -39,6 +39,7 @@ pub fn figures(results: &Results, summary: &Summary) -> Vec<Figure> {
         out.extend(tornados(summary, name));
     }
     out.extend(super::levels_report::figures(summary));
+    out.extend(super::surrogate_report::figures(summary));
     out
 }
 

@@ -109,6 +109,8 @@ pub fn headline(s: &Summary) -> Value {
         "sobol": sobol,
         "variance_split": variance,
         "levels": super::levels_report::headline(s),
+        "surrogate": super::surrogate_report::headline(s),
+        "surrogate_requested": s.options.surrogate == super::surrogate::Mode::Always,
         "notes": s.notes,
     })
 }

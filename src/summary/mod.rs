@@ -17,6 +17,8 @@ pub mod output;
 pub mod report;
 pub mod selection;
 pub mod sensitivity;
+pub mod surrogate;
+pub mod surrogate_report;
 pub mod tables;
 pub mod validation;
 
@@ -37,6 +39,8 @@ pub struct Options {
     pub bootstrap: usize,
     /// Confidence level of the intervals.
     pub confidence: f64,
+    /// When to fit the surrogates.
+    pub surrogate: surrogate::Mode,
 }
 
 impl Options {
@@ -48,7 +52,7 @@ impl Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { bootstrap: 1000, confidence: 0.95 }
+        Options { bootstrap: 1000, confidence: 0.95, surrogate: surrogate::Mode::Auto }
     }
 }
 
@@ -74,6 +78,8 @@ pub struct Summary {
     pub variance_split: Vec<sensitivity::VarianceSplit>,
     /// The per-level analysis of a grid study.
     pub levels: Option<levels::Levels>,
+    /// A Gaussian-process surrogate of each analysed output, where the runs allow one.
+    pub surrogate: Vec<surrogate::Surrogate>,
     /// The study's `[validation]` table, when it has one.
     pub spec: Option<ValidationSpec>,
     /// Things a reader should know (skipped analyses and why).
@@ -87,6 +93,7 @@ pub(crate) const CORRELATION_STREAM: u64 = 3;
 pub(crate) const SOBOL_STREAM: u64 = 4;
 pub(crate) const VARIANCE_STREAM: u64 = 5;
 pub(crate) const LEVELS_STREAM: u64 = 6;
+pub(crate) const SURROGATE_STREAM: u64 = 7;
 
 /// Reads `dir` and computes its summary (nothing is written).
 pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
@@ -124,6 +131,7 @@ pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
     let sobol = sensitivity::sobol(&est, &mut notes);
     let variance_split = sensitivity::variance_split(&est, &mut notes);
     let levels = levels::analyse(&results, &selection, spec.as_ref(), options, seed, &mut notes)?;
+    let surrogate = surrogate::fit(&results, &selection, &outputs, &varied_inputs, options, seed, &mut notes);
     let summary = Summary {
         study: results.name().to_string(),
         selection,
@@ -137,6 +145,7 @@ pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
         sobol,
         variance_split,
         levels,
+        surrogate,
         spec,
         notes,
     };

@@ -36,6 +36,11 @@ pub fn files_with(results: &Results, summary: &Summary, sections: Vec<Section>) 
     let mut doc = report::document(results, summary, &figs);
     let mut tables: Vec<(String, DataFrame)> = tables::tables(summary)?.into_iter().map(|(n, df)| (n.to_string(), df)).collect();
     let mut json = headline::headline(summary);
+    // The fitted surrogates, for `uq predict`.
+    let mut saved = Vec::new();
+    for s in &summary.surrogate {
+        saved.push((format!("surrogate-{}.json", super::figures::slug(&s.output)), serde_json::to_vec_pretty(&s.model)?));
+    }
     for s in sections {
         let offset = figs.len();
         doc.extend(s.blocks.into_iter().map(|b| if let Block::Figure(i) = b { Block::Figure(offset + i) } else { b }));
@@ -43,7 +48,9 @@ pub fn files_with(results: &Results, summary: &Summary, sections: Vec<Section>) 
         tables.extend(s.tables);
         json[s.key.as_str()] = s.json;
     }
-    render(&format!("uq summary: {}", summary.study), &doc, figs, tables, &json)
+    let mut files = render(&format!("uq summary: {}", summary.study), &doc, figs, tables, &json)?;
+    files.extend(saved);
+    Ok(files)
 }
 
 /// The files of a folder holding one section alone, titled `title`.

@@ -173,6 +173,7 @@ pub fn document(results: &Results, s: &Summary, figures: &[Figure]) -> Vec<Block
             .collect();
         doc.push(Table(strs(&["output", "input", "S1", "S1_conf", "ST", "ST_conf"]), rows));
     }
+    doc.extend(super::surrogate_report::blocks(s));
     if !s.variance_split.is_empty() {
         doc.push(Heading(2, "Variance split: placement against parameters".into()));
         doc.push(Paragraph(if s.variance_split[0].method == "nested" {

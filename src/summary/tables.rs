@@ -60,6 +60,7 @@ pub fn tables(summary: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
         ("sensitivity.parquet", sensitivity(summary)?),
         ("sobol.parquet", sobol(summary)?),
         ("variance_split.parquet", variance_split(summary)?),
+        ("surrogate.parquet", super::surrogate_report::table(summary)?),
     ]
     .into_iter()
     .chain(super::levels_report::tables(summary)?)

@@ -1,0 +1,189 @@
+//! The surrogate section of a summary: for each analysed output, a Gaussian-process emulator with
+//! a noise term ([`crate::stats::gp`]) fitted to the output's ok runs, its leave-one-out check,
+//! the Sobol indices of its mean function with intervals that carry the emulator's own
+//! uncertainty, the noise share (the part of the output's variance no input explains), and the
+//! main effects `E[y | x_i]`.
+//!
+//! Inputs are scaled to the unit cube by their planned ranges (the manifest's `planned_min` and
+//! `planned_max`); the indices are taken over each input's planned distribution (its inverse CDF,
+//! then the same scaling), so a truncated normal input is weighted as it was sampled.
+
+use super::Options;
+use super::selection::Selection;
+use crate::results::Results;
+use crate::stats::gp::{self, FitOptions, Gp, GpData, Kernel, Loo, MainEffect, MainEffectOptions, SobolGp, SobolOptions};
+use crate::stats::{Estimate, derive_seed};
+use crate::study::inputs::PhysicalRange;
+use crate::study::sampling::Marginal;
+use serde::{Deserialize, Serialize};
+
+/// Runs per varied input from which a summary fits the surrogate unasked (a rule of thumb for a
+/// GP's length scales; `--surrogate` fits one from fewer).
+pub const RUNS_PER_INPUT: usize = 10;
+
+/// The fewest runs a surrogate is fitted to even on request: below this its noise and length
+/// scales cannot be told apart.
+const MIN_RUNS: usize = 8;
+
+/// When the summary fits surrogates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// When the runs used number at least [`RUNS_PER_INPUT`] per varied input.
+    #[default]
+    Auto,
+    /// Whenever there are at least a handful of runs (`--surrogate`).
+    Always,
+    /// Never (`--no-surrogate`).
+    Never,
+}
+
+/// One output's fitted surrogate and what the summary reports of it.
+#[derive(Debug, Clone)]
+pub struct Surrogate {
+    pub output: String,
+    pub model: Saved,
+    pub gp: Gp,
+    /// The training runs' observed values, in `model.run_ids` order.
+    pub y: Vec<f64>,
+    pub noise_sd: Estimate,
+    pub loo: Loo,
+    pub sobol: SobolGp,
+    pub main_effects: Vec<MainEffect>,
+}
+
+impl Surrogate {
+    pub fn kernel_name(&self) -> &'static str {
+        kernel_name(self.gp.data().kernel)
+    }
+
+    /// A main effect's grid in the input's own units.
+    pub fn grid(&self, i: usize) -> Vec<f64> {
+        let (lo, hi) = self.model.ranges[i];
+        self.main_effects[i].x.iter().map(|u| lo + u * (hi - lo)).collect()
+    }
+}
+
+pub fn kernel_name(k: Kernel) -> &'static str {
+    match k {
+        Kernel::Matern52 => "matern52",
+        Kernel::SquaredExponential => "squared_exponential",
+    }
+}
+
+/// What `summary/surrogate-<output>.json` holds: the emulator and everything needed to use it
+/// on values in the inputs' own units (`uq predict`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Saved {
+    pub output: String,
+    /// The study it was fitted on.
+    pub study: String,
+    /// The varied inputs, in the emulator's column order.
+    pub inputs: Vec<String>,
+    /// Each input's planned `(min, max)`: the unit cube's ends.
+    pub ranges: Vec<(f64, f64)>,
+    /// The training runs' `run_id`s, in the emulator's row order.
+    pub run_ids: Vec<u64>,
+    pub gp: GpData,
+}
+
+impl Saved {
+    /// The unit-cube coordinates of `values` (the inputs' own units, in `inputs` order).
+    pub fn scale(&self, values: &[f64]) -> Vec<f64> {
+        values.iter().zip(&self.ranges).map(|(v, (lo, hi))| (v - lo) / (hi - lo)).collect()
+    }
+}
+
+/// Fits the surrogate of every analysed output the runs allow; what it skips, and why, goes to
+/// `notes`.
+pub fn fit(results: &Results, selection: &Selection, outputs: &[String], inputs: &[String], options: &Options, seed: u64, notes: &mut Vec<String>) -> Vec<Surrogate> {
+    if options.surrogate == Mode::Never || inputs.is_empty() {
+        return Vec::new();
+    }
+    let marginals = match input_marginals(results, inputs) {
+        Ok(m) => m,
+        Err(why) => {
+            notes.push(format!("no surrogate: {why}"));
+            return Vec::new();
+        }
+    };
+    let mut out = Vec::new();
+    for (k, name) in outputs.iter().enumerate() {
+        let Some(o) = results.outputs.iter().position(|x| x == name) else { continue };
+        let rows: Vec<usize> = selection
+            .rows
+            .iter()
+            .copied()
+            .filter(|&i| results.finished.get(&results.plan[i].run_id).is_some_and(|r| r.ok() && r.outputs[o].is_finite()))
+            .collect();
+        let d = inputs.len();
+        let needed = if options.surrogate == Mode::Always { MIN_RUNS } else { (RUNS_PER_INPUT * d).max(MIN_RUNS) };
+        if rows.len() < needed {
+            if options.surrogate == Mode::Always || rows.len() >= MIN_RUNS {
+                notes.push(format!("`{name}`: no surrogate from {} runs for {d} inputs (it needs {needed}; `--surrogate` fits one from {MIN_RUNS})", rows.len()));
+            }
+            continue;
+        }
+        let columns: Vec<usize> = inputs.iter().map(|n| results.inputs.iter().position(|x| x == n).expect("varied inputs are inputs")).collect();
+        let ranges: Vec<(f64, f64)> = marginals.iter().map(|m| m.range).collect();
+        let x: Vec<f64> = rows
+            .iter()
+            .flat_map(|&i| columns.iter().zip(&ranges).map(move |(&j, &(lo, hi))| (results.plan[i].values[j] - lo) / (hi - lo)))
+            .collect();
+        let y: Vec<f64> = rows.iter().map(|&i| results.finished[&results.plan[i].run_id].outputs[o]).collect();
+        let seed = derive_seed(seed, super::SURROGATE_STREAM, k as u64);
+        let fit_options = FitOptions { seed, ..FitOptions::default() };
+        let gp = match Gp::fit(&x, &y, d, &fit_options) {
+            Ok(gp) => gp,
+            Err(e) => {
+                notes.push(format!("`{name}`: the surrogate could not be fitted: {}", e.message));
+                continue;
+            }
+        };
+        let scaled: Vec<Box<dyn Fn(f64) -> f64>> = marginals.iter().map(|m| m.scaled()).collect();
+        let laws: Vec<gp::Marginal> = scaled.iter().map(|f| f.as_ref() as gp::Marginal).collect();
+        let sobol = gp::sobol(&gp, &laws, &SobolOptions { level: options.confidence, seed: derive_seed(seed, 1, 0), ..SobolOptions::default() });
+        let main_effects = gp::main_effects(&gp, &laws, &MainEffectOptions { level: options.confidence, seed: derive_seed(seed, 2, 0), ..MainEffectOptions::default() });
+        let (lo, hi) = gp.noise_sd_interval(options.confidence);
+        let noise_sd = Estimate { value: gp.noise_sd(), lo, hi };
+        let loo = gp.loo();
+        let model = Saved {
+            output: name.clone(),
+            study: results.name().to_string(),
+            inputs: inputs.to_vec(),
+            ranges,
+            run_ids: rows.iter().map(|&i| results.plan[i].run_id).collect(),
+            gp: gp.data().clone(),
+        };
+        out.push(Surrogate { output: name.clone(), model, gp, y, noise_sd, loo, sobol, main_effects });
+    }
+    out
+}
+
+/// An input's planned law and range.
+struct InputLaw {
+    marginal: Marginal,
+    range: (f64, f64),
+}
+
+impl InputLaw {
+    /// `u` in (0, 1) to the unit-cube coordinate: the inverse CDF, then the planned range.
+    fn scaled(&self) -> Box<dyn Fn(f64) -> f64> {
+        let (m, (lo, hi)) = (self.marginal.clone(), self.range);
+        Box::new(move |u| (m.quantile(u) - lo) / (hi - lo))
+    }
+}
+
+fn input_marginals(results: &Results, inputs: &[String]) -> Result<Vec<InputLaw>, String> {
+    inputs
+        .iter()
+        .map(|name| {
+            let note = results.manifest.input(name).ok_or_else(|| format!("the manifest has no note of input {name}"))?;
+            let range = (note.planned_min, note.planned_max);
+            if !(range.1 > range.0) {
+                return Err(format!("input {name} has an empty planned range"));
+            }
+            let marginal = Marginal::new(&format!("inputs.{name}"), &note.dist, &PhysicalRange::of(name)).map_err(|e| e.to_string())?;
+            Ok(InputLaw { marginal, range })
+        })
+        .collect()
+}
