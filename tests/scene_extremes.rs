@@ -55,15 +55,41 @@ fn restitution_near_one_and_moderately_low_stay_sane() {
 }
 
 #[test]
-fn overdamped_restitution_needs_a_finer_step_in_a_pile_and_says_so() {
+fn overdamped_restitution_takes_the_dense_pile_step_and_stays_sane() {
     // e = 0.05 is overdamped (zeta = 1.95 > 1; e(1) = exp(-2) = 0.135). A single contact is stable
     // at t_c/20 (w0 dt = 0.157 < 2 (sqrt(1 + zeta^2) - zeta) = 0.48), but a particle pressed by k
     // contacts has k times the stiffness and damping: the bound becomes about 1 / (k zeta), below
-    // w0 dt = 0.157 for k >= 4, and the pile slowly gains energy (docs/numerics.md). The engine's
-    // energy guard catches it and the run ends `unstable` naming dt and the single-contact limit;
-    // at t_c/40 the same run is sane.
-    assert_named_unstable(&restitution(0.05, 20.0), "e = 0.05 at t_c/20");
-    assert_sane(&restitution(0.05, 40.0), "e = 0.05 at t_c/40", DEFAULT_SCENE_TOLERANCE);
+    // w0 dt = 0.157 for k >= 4 (docs/physics.md, Time step and stability). The automatic step
+    // takes the bound of twelve contacts, about t_c/71 here, and the run is sane at n_c = 20.
+    let damped = restitution(0.05, 20.0);
+    assert_sane(&damped, "e = 0.05 at n_c = 20", DEFAULT_SCENE_TOLERANCE);
+    let light = restitution(0.809, 20.0);
+    assert!(out(&damped, "dt_s") < 0.5 * out(&light, "dt_s"), "the bound took over: {} against {}", out(&damped, "dt_s"), out(&light, "dt_s"));
+}
+
+/// The quick study's reduced box (200 spheres in a box half as long, E = 2e7 Pa), seed 1.
+fn reduced(extra: &[(&str, f64)]) -> Outcome {
+    let mut s = uq::scene::SceneConfig::default_scene();
+    s.set_many([("particles.count", 200.0), ("box.length", 0.10), ("fill.top", 0.20), ("stiffness.youngs_modulus", 2.0e7)]).unwrap();
+    s.set_many(extra.iter().copied()).unwrap();
+    run(&s, 1, &Control::default(), &mut Quiet).expect("valid input")
+}
+
+#[test]
+fn strongly_damped_materials_end_ok_at_the_defaults_on_the_reduced_box() {
+    // Restitution 0.02, 0.05 and 0.1 on both contact types, everything else as the quick study
+    // runs it (n_c = 20): each run rests with its energy balance closed. At 0.02 the step of one
+    // contact's limit ends `unstable` as the discharge starts; the dense-pile bound (t_c/125 at
+    // 0.02, t_c/71 at 0.05, t_c/47 at 0.1) is what the automatic step takes.
+    let light = reduced(&[]);
+    for e in [0.02, 0.05, 0.1] {
+        let o = reduced(&[("pp.restitution", e), ("pw.restitution", e)]);
+        assert_eq!(o.status, Status::Ok, "e = {e}: {}", o.message);
+        let r = out(&o, "energy_residual_ratio");
+        eprintln!("e = {e}: angle {:.2} deg, dt {:.3e} s, energy residual {:.4} of the gravity work", out(&o, "angle_deg"), out(&o, "dt_s"), r);
+        assert!(r.abs() < DEFAULT_SCENE_TOLERANCE, "e = {e}: energy residual {r}");
+        assert!(out(&o, "dt_s") < 0.5 * out(&light, "dt_s"), "e = {e}: the dense-pile bound sets the step");
+    }
 }
 
 #[test]

@@ -91,6 +91,12 @@ fn empty_truncation_is_refused() {
 }
 
 #[test]
+fn a_mean_outside_the_physical_range_is_refused_not_cut() {
+    let text = repose("pp.static_friction_deg = { dist = \"truncated_normal\", mean = 95.0, sd = 3.82, k = 3.0 }");
+    refused("errors-mean-outside", &text, &["inputs.pp.static_friction_deg.mean", "95", "[0, 90)"]);
+}
+
+#[test]
 fn a_tie_to_an_unknown_input_or_out_of_range_is_refused() {
     refused(
         "errors-tie-unknown",

@@ -200,6 +200,29 @@ fn u_num_is_taken_from_a_levels_folder() {
 }
 
 #[test]
+fn u_num_combines_several_levels_folders_at_the_studys_own_setting() {
+    let sweep = |name: &str, c: &str| {
+        study(name, &grid(name, "[0.125, 0.25, 0.5]", 2, "nested", &format!("y0 = 40.0\nc = {c}\np = 2.0"), "[levels]\n[levels.convergence]\nreference = 0.125\n")).0
+    };
+    let (a, b) = (sweep("unum-a", "2.0"), sweep("unum-b", "1.0"));
+    // No `level`: this study's own h (0.25, fixed in its plan) is the level read in each folder.
+    let text = format!(
+        "name = \"vv2\"\nmodel = \"refinement\"\nseed = 3\n[design]\nkind = \"mc\"\nn = 1\nreplicates = 5\n[inputs]\nh = 0.25\nsigma = 0.3\n[validation]\noutput = \"y\"\nexperiment = \"table2.experiment\"\nu_num = {{ from = [{:?}, {:?}] }}\n",
+        a.to_str().unwrap(),
+        b.to_str().unwrap()
+    );
+    let (dir, v) = study("unum-two", &text);
+    // Noise-free sweeps: each part is |bias| = c (1/16 - 1/64), 0.09375 and 0.046875 exactly, and
+    // u_num their quadrature sum.
+    let expected = (0.09375f64.powi(2) + 0.046875f64.powi(2)).sqrt();
+    assert!((f(&v["validation"]["u_num"]) - expected).abs() < 1e-12, "{}", v["validation"]);
+    let source = v["validation"]["u_num_source"].as_str().unwrap();
+    assert!(source.contains("unum-a") && source.contains("unum-b") && source.contains("h = 0.25 against h = 0.125"), "{source}");
+    let report = std::fs::read_to_string(dir.join("summary/report.md")).unwrap();
+    assert!(report.contains("unum-b"), "the validation table says where u_num came from");
+}
+
+#[test]
 fn bad_levels_tables_are_refused_at_plan_time() {
     let cases = [
         (grid("bad", "[1.0, 2.0]", 1, "nested", "", "[levels]\noutptu = \"y\"\n"), "levels.outptu", "did you mean `output`"),

@@ -31,8 +31,12 @@ fn copy_rows(committed: &Path, to: &Path, rename: impl Fn(usize, &str) -> String
     parts.len()
 }
 
-fn summarize(dir: &Path, resamples: u64) {
-    let out = Command::new(env!("CARGO_BIN_EXE_uq")).args(["summarize", dir.to_str().unwrap(), "--bootstrap", &resamples.to_string()]).output().unwrap();
+fn summarize(dir: &Path, resamples: u64, surrogate: bool) {
+    let mut args = vec!["summarize".to_string(), dir.display().to_string(), "--bootstrap".into(), resamples.to_string()];
+    if surrogate {
+        args.push("--surrogate".into());
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_uq")).args(&args).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
@@ -92,14 +96,15 @@ fn regenerates(folder: &str) {
     let committed = committed_dir.join("summary");
     let published = json(&committed.join("summary.json"));
     let resamples = published["bootstrap"]["resamples"].as_u64().unwrap();
+    let surrogate = published["surrogate_requested"].as_bool().unwrap_or(false);
     let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("summary-regenerate").join(folder);
     let (a, b) = (scratch.join("a"), scratch.join("b"));
     let parts = copy_rows(&committed_dir, &a, |_, name| name.to_string());
     // The second copy's part files are named so they are read last-first.
     copy_rows(&committed_dir, &b, |k, name| format!("part-{:06}-{name}", 999_999 - k));
     assert!(parts >= 2, "{folder}: the committed folder has its rows ({parts} part files)");
-    summarize(&a, resamples);
-    summarize(&b, resamples);
+    summarize(&a, resamples, surrogate);
+    summarize(&b, resamples, surrogate);
     assert_same_numbers(&a.join("summary"), &b.join("summary"));
     let regenerated = json(&a.join("summary/summary.json"));
     assert_eq!(published["n_done"], regenerated["n_done"], "{folder}: the committed summary was made from the rows committed beside it");

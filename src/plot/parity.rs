@@ -21,7 +21,7 @@ impl Parity<'_> {
         let mut chart = Chart::new(self.title, x.clone(), y);
         chart.draw_axes();
         chart.line(&[(x.lo, x.lo), (x.hi, x.hi)], Style { stroke: "#777777", dash: Some("4 3"), ..Style::default() });
-        let bar = Style { stroke: colour(0), stroke_width: 1.0, opacity: 0.6, ..Style::default() };
+        let bar = Style { stroke: colour(0), stroke_width: 1.1, opacity: 0.6, ..Style::default() };
         for p in finite.clone().filter(|p| p.2.is_finite() && p.3.is_finite()) {
             let px = chart.px(p.0);
             chart.svg.line(px, chart.py(p.2), px, chart.py(p.3), bar);
@@ -41,7 +41,7 @@ mod tests {
         let points = (0..5).map(|i| (i as f64, i as f64 + 0.1, i as f64 - 1.0, i as f64 + 1.0)).collect();
         let svg = Parity { title: "loo", label: "y", points }.render();
         assert_eq!(svg.matches("<circle").count(), 5);
-        assert_eq!(svg.matches("stroke-width=\"1\"").count(), 5, "one bar per point");
+        assert_eq!(svg.matches("stroke-width=\"1.1\"").count(), 5, "one bar per point");
         assert!(svg.contains("stroke-dasharray=\"4 3\""), "the diagonal");
     }
 }

@@ -80,15 +80,18 @@ impl PhysicalRange {
     const ANY: PhysicalRange =
         PhysicalRange { lo: f64::NEG_INFINITY, lo_open: true, hi: f64::INFINITY, hi_open: true };
 
-    /// Restitution is in (0, 1]; a friction angle in degrees is in [0, 90); a delay in seconds is
-    /// >= 0; anything else is free.
+    /// Restitution is in (0, 1]; a friction angle in degrees is in [0, 90); a rolling friction
+    /// coefficient or damping ratio is in [0, 1]; a delay or a noise sd is >= 0; anything else is
+    /// free (a scene checks its own fields again for every planned run).
     pub fn of(name: &str) -> PhysicalRange {
         let leaf = name.rsplit('.').next().unwrap_or(name);
         if leaf == "restitution" {
             PhysicalRange { lo: 0.0, lo_open: true, hi: 1.0, hi_open: false }
         } else if leaf.ends_with("friction_deg") {
             PhysicalRange { lo: 0.0, lo_open: false, hi: 90.0, hi_open: true }
-        } else if leaf == "delay_s" {
+        } else if leaf == "rolling_friction" || leaf == "rolling_damping" {
+            PhysicalRange { lo: 0.0, lo_open: false, hi: 1.0, hi_open: false }
+        } else if leaf == "delay_s" || leaf == "noise_sd" {
             PhysicalRange { lo: 0.0, lo_open: false, hi: f64::INFINITY, hi_open: true }
         } else {
             PhysicalRange::ANY
@@ -156,7 +159,10 @@ impl Input {
                     in_range("values", *v)?;
                 }
             }
-            Dist::Normal { .. } | Dist::TruncatedNormal { .. } => {}
+            // A mean outside the physical range is a mistake in the file, not a distribution to
+            // repair by cutting it: the cut would move its mean to wherever the range ends.
+            Dist::TruncatedNormal { mean, .. } => in_range("mean", *mean)?,
+            Dist::Normal { .. } => {}
             Dist::SameAs { .. } => unreachable!("a same_as input is built by Input::tied"),
         }
         let marginal = Marginal::new(&format!("inputs.{name}"), &dist, &range)?;
@@ -231,6 +237,22 @@ mod tests {
     }
 
     #[test]
+    fn a_mean_or_a_whole_range_outside_the_physical_range_is_refused() {
+        let e = Input::new("pp.static_friction_deg", Dist::TruncatedNormal { mean: 95.0, sd: 3.82, k: Some(3.0), low: None, high: None }).unwrap_err();
+        assert_eq!(e.field, "inputs.pp.static_friction_deg.mean");
+        assert!(e.message.contains("95") && e.message.contains("[0, 90)"), "{e}");
+        // Inside, but reaching past 90: cut there, its own mean below the parent's.
+        let i = Input::new("pp.static_friction_deg", Dist::TruncatedNormal { mean: 88.0, sd: 3.82, k: Some(3.0), low: None, high: None }).unwrap();
+        assert!(i.marginal.support().1 <= 90.0 && i.marginal.moments().0 < 88.0);
+        // A range that lies wholly outside, whatever the mean: nothing to sample.
+        let e = Input::new("pw.restitution", Dist::TruncatedNormal { mean: 0.9, sd: 0.01, k: Some(3.0), low: Some(1.2), high: Some(1.5) }).unwrap_err();
+        assert!(e.field.starts_with("inputs.pw.restitution"), "{e}");
+        let e = Input::new("pp.rolling_friction", Dist::Uniform { low: 0.5, high: 1.5 }).unwrap_err();
+        assert_eq!(e.field, "inputs.pp.rolling_friction.high");
+        assert!(e.message.contains("[0, 1]"), "{e}");
+    }
+
+    #[test]
     fn bad_distributions_are_refused_with_their_field() {
         let e = Input::new("pp.restitution", Dist::Fixed { value: 1.2 }).unwrap_err();
         assert_eq!(e.field, "inputs.pp.restitution.value");
@@ -241,6 +263,7 @@ mod tests {
             Dist::TruncatedNormal { mean: 1.5, sd: 0.1, k: Some(3.0), low: None, high: None },
         )
         .unwrap_err();
-        assert!(e.message.contains("empty"), "{}", e.message);
+        assert_eq!(e.field, "inputs.pp.restitution.mean");
+        assert!(e.message.contains("outside the physical range"), "{}", e.message);
     }
 }

@@ -9,7 +9,8 @@
 //! assume = "normal"                            # the experiment's distribution: normal | truncated_normal
 //! u_num = 0.35                                 # numerical uncertainty of the output (optional), or
 //! # u_num = { value = 0.35, source = "results/numerics: dt/t_c 1/20 vs 1/80" }
-//! # u_num = { from = "results/numerics-dt", level = 20 }   # a levels study's |bias| bound at that level
+//! # u_num = { from = ["results/numerics-dt", "results/numerics-stiffness"] }   # levels studies
+//! #   (each at this study's own value of its swept input, or `level = [20, 2e8]`, one per folder)
 //! outputs = ["angle_deg", "angle_fit_deg"]     # outputs to analyse (optional; default: all)
 //! ```
 //!
@@ -66,13 +67,15 @@ pub struct Unum {
     pub source: Option<String>,
 }
 
-/// `u_num = { from = "<results folder>", level = ... }`: taken when summarizing from the
-/// convergence analysis of another (levels) study, see `uq::summary::levels::u_num_from`.
+/// `u_num = { from = [<results folders>], level = [...] }`: taken when summarizing from the
+/// convergence analyses of other (levels) studies, see `uq::summary::levels::u_num_from`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnumFrom {
-    /// The results folder, relative to the current directory (as `uq summarize`'s own argument).
-    pub folder: String,
-    pub level: super::levels_spec::LevelRef,
+    /// The results folders, relative to the current directory (as `uq summarize`'s own argument).
+    pub folders: Vec<String>,
+    /// The level of each folder this study's setting is; `None`: the study's own value of the
+    /// folder's swept input, read from its plan or scene when summarizing.
+    pub levels: Option<Vec<super::levels_spec::LevelRef>>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -154,14 +157,26 @@ fn parse_u_num_from(t: &toml::Table) -> Result<UnumFrom, InputError> {
     if let Some(k) = t.keys().find(|k| *k != "from" && *k != "level") {
         return Err(unknown(field, k, &["from", "level"]));
     }
-    let folder = match t.get("from") {
-        Some(toml::Value::String(s)) if !s.is_empty() => s.clone(),
-        _ => return Err(InputError::new(format!("{field}.from"), "must name a results folder, e.g. \"results/numerics-dt\"")),
+    let folder = |v: &toml::Value| match v {
+        toml::Value::String(s) if !s.is_empty() => Ok(s.clone()),
+        _ => Err(InputError::new(format!("{field}.from"), "must name results folders, e.g. [\"results/numerics-dt\", \"results/numerics-stiffness\"]")),
     };
-    let level = t.get("level").ok_or_else(|| {
-        InputError::new(format!("{field}.level"), "is missing: the level of that study whose numerical error this study carries")
-    })?;
-    Ok(UnumFrom { folder, level: super::levels_spec::parse_level_ref(level, &format!("{field}.level"))? })
+    let folders: Vec<String> = match t.get("from") {
+        Some(toml::Value::Array(a)) if !a.is_empty() => a.iter().map(folder).collect::<Result<_, _>>()?,
+        Some(v @ toml::Value::String(_)) => vec![folder(v)?],
+        _ => return Err(InputError::new(format!("{field}.from"), "must name results folders, e.g. [\"results/numerics-dt\", \"results/numerics-stiffness\"]")),
+    };
+    let parse = |v: &toml::Value| super::levels_spec::parse_level_ref(v, &format!("{field}.level"));
+    let levels = match t.get("level") {
+        None => None,
+        Some(toml::Value::Array(a)) if a.len() == folders.len() => Some(a.iter().map(parse).collect::<Result<_, _>>()?),
+        Some(toml::Value::Array(a)) => {
+            return Err(InputError::new(format!("{field}.level"), format!("gives {} levels for {} folders: one level per folder", a.len(), folders.len())));
+        }
+        Some(v) if folders.len() == 1 => Some(vec![parse(v)?]),
+        Some(_) => return Err(InputError::new(format!("{field}.level"), "must be a list, one level per folder")),
+    };
+    Ok(UnumFrom { folders, levels })
 }
 
 fn parse_u_num(v: &toml::Value) -> Result<Unum, InputError> {
@@ -299,9 +314,15 @@ mod tests {
         assert_eq!(v.u_num.unwrap().source.as_deref(), Some("grid"));
         let v = parse_str("[validation]\noutput = \"y\"\nexperiment = { mean = 1, sd = 0.5 }\nu_num = { from = \"results/dt\", level = 20 }").unwrap();
         assert_eq!(v.u_num, None);
-        assert_eq!(v.u_num_from, Some(UnumFrom { folder: "results/dt".into(), level: super::super::levels_spec::LevelRef::Value(20.0) }));
-        let e = parse_str("[validation]\noutput = \"y\"\nexperiment = { mean = 1, sd = 0.5 }\nu_num = { from = \"results/dt\" }").unwrap_err();
+        assert_eq!(v.u_num_from, Some(UnumFrom { folders: vec!["results/dt".into()], levels: Some(vec![super::super::levels_spec::LevelRef::Value(20.0)]) }));
+        // Several folders, each at the study's own setting, or at the levels given one per folder.
+        let v = parse_str("[validation]\noutput = \"y\"\nexperiment = { mean = 1, sd = 0.5 }\nu_num = { from = [\"results/dt\", \"results/e\"] }").unwrap();
+        assert_eq!(v.u_num_from, Some(UnumFrom { folders: vec!["results/dt".into(), "results/e".into()], levels: None }));
+        let e = parse_str("[validation]\noutput = \"y\"\nexperiment = { mean = 1, sd = 0.5 }\nu_num = { from = [\"results/dt\", \"results/e\"], level = [20] }").unwrap_err();
         assert_eq!(e.field, "validation.u_num.level");
+        assert!(e.message.contains("one level per folder"), "{e}");
+        let e = parse_str("[validation]\noutput = \"y\"\nexperiment = { mean = 1, sd = 0.5 }\nu_num = { from = [] }").unwrap_err();
+        assert_eq!(e.field, "validation.u_num.from");
     }
 
     #[test]

@@ -40,6 +40,7 @@ pub fn headline(s: &Summary) -> Value {
         est("variance_ratio", &v.variance_ratio, &mut m);
         est("area_metric", &v.area_metric, &mut m);
         m.insert("u_num".into(), json!(v.u_num.as_ref().map(|u| u.value)));
+        m.insert("u_num_source".into(), json!(v.u_num.as_ref().and_then(|u| u.source.clone())));
         m.insert("u_num_missing".into(), json!(v.u_num.is_none()));
         m.insert("u_input".into(), json!(v.u_input));
         m.insert("u_D".into(), json!(v.u_d));

@@ -99,7 +99,7 @@ pub(crate) const SURROGATE_STREAM: u64 = 7;
 pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
     let results = Results::read(dir)?;
     let spec = match results.study.get("validation") {
-        Some(v) => Some(levels::resolve_u_num(parse_validation(v, &results.study_file())?, &results.study_file(), options)?),
+        Some(v) => Some(levels::resolve_u_num(parse_validation(v, &results.study_file())?, &results, options)?),
         None => None,
     };
     let outputs = analysed_outputs(&results, spec.as_ref())?;

@@ -151,14 +151,23 @@ pub fn stored_energy(kr: f64, spring: Vec3) -> f64 {
 /// springs act on the same rotations: the largest eigenvalue of a sum is at most the sum of the
 /// largest), and the damped Verlet bound of the rolling mode alone, `2 (sqrt(1+z^2) - z) / w_r`.
 pub fn stability(mu_r: f64, eta_r: f64, kn: f64, r_eff: f64, inv_i: f64, inv_i_r: f64) -> (f64, f64) {
+    match mode(mu_r, eta_r, kn, r_eff, inv_i, inv_i_r) {
+        None => (0.0, f64::INFINITY),
+        Some((w2, w, zeta)) => (w2, 2.0 * ((1.0 + zeta * zeta).sqrt() - zeta) / w),
+    }
+}
+
+/// The rolling mode's squared frequency, frequency and damping ratio, or `None` without rolling
+/// resistance.
+pub fn mode(mu_r: f64, eta_r: f64, kn: f64, r_eff: f64, inv_i: f64, inv_i_r: f64) -> Option<(f64, f64, f64)> {
     if !(mu_r > 0.0) {
-        return (0.0, f64::INFINITY);
+        return None;
     }
     let c = coefficients(mu_r, eta_r, kn, r_eff, inv_i_r);
     let w2 = c.kr * inv_i;
     let w = w2.sqrt();
     let zeta = 0.5 * c.cr * inv_i / w; // C_r / (2 sqrt(k_r I)), I = 1 / inv_i
-    (w2, 2.0 * ((1.0 + zeta * zeta).sqrt() - zeta) / w)
+    Some((w2, w, zeta))
 }
 
 #[cfg(test)]

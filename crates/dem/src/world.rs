@@ -195,14 +195,15 @@ impl World {
             s.validate(k)?;
             extra.push(s, 0);
         }
-        let (_, dt_crit) = timestep::scales(&self.materials, &extra);
-        if self.timing.dt > dt_crit && !self.config.allow_unstable_dt {
+        let (_, dt_crit, dt_stable) = timestep::scales(&self.materials, &extra);
+        if self.timing.dt > dt_stable && !self.config.allow_unstable_dt {
             return Err(InputError::new(
                 "particles",
-                format!("the new particles lower the critical time step to {dt_crit:.6e} s, below dt = {:.6e} s", self.timing.dt),
+                format!("the new particles lower the largest stable time step to {dt_stable:.6e} s, below dt = {:.6e} s", self.timing.dt),
             ));
         }
         self.timing.dt_critical = self.timing.dt_critical.min(dt_crit);
+        self.timing.dt_stable = self.timing.dt_stable.min(dt_stable);
         let ids: Vec<u64> = (self.next_id..self.next_id + specs.len() as u64).collect();
         for (s, &id) in specs.iter().zip(&ids) {
             self.particles.push(s, id);
@@ -570,6 +571,11 @@ impl World {
     }
 
     /// The critical (stability) time step [s].
+    /// The largest step stable in any packing of these spheres ([`Timing::dt_stable`]).
+    pub fn dt_stable(&self) -> f64 {
+        self.timing.dt_stable
+    }
+
     pub fn dt_critical(&self) -> f64 {
         self.timing.dt_critical
     }

@@ -18,6 +18,18 @@ pub fn settable_names() -> Vec<String> {
 }
 
 impl SceneConfig {
+    /// A field's value by its dotted name, as the stages see it (automatic values resolved);
+    /// booleans as 0 or 1. `None` for a name that is not a field.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        let mut root = tree(&self.resolved());
+        match leaf_mut(&mut root, name)? {
+            Value::Float(x) => Some(*x),
+            Value::Integer(i) => Some(*i as f64),
+            Value::Boolean(b) => Some(f64::from(u8::from(*b))),
+            _ => None,
+        }
+    }
+
     /// Sets a field from a number (a study's input). Integer fields need an integral value,
     /// booleans 0 or 1.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), InputError> {
@@ -154,6 +166,19 @@ mod tests {
         assert_eq!(s.particles.count, 200);
         s.set("fill.use_run_materials", 1.0).unwrap();
         assert!(s.fill.use_run_materials);
+    }
+
+    #[test]
+    fn get_reads_what_set_wrote_and_resolves_automatic_values() {
+        let mut s = SceneConfig::default_scene();
+        assert_eq!(s.get("time.steps_per_collision"), Some(20.0));
+        assert_eq!(s.get("stiffness.youngs_modulus"), Some(2.0e8));
+        assert_eq!(s.get("fill.use_run_materials"), Some(0.0));
+        assert_eq!(s.get("pp"), None, "a table is not a field");
+        assert_eq!(s.get("pp.restitucion"), None);
+        s.set_many([("fill.height_ratio", 1.2), ("fill.top", 0.0), ("box.wall_height", 0.0)]).unwrap();
+        assert_eq!(s.get("particles.count"), Some(s.resolved().particles.count as f64));
+        assert!(s.get("fill.top").unwrap() > 0.3);
     }
 
     #[test]

@@ -1,5 +1,6 @@
-//! Stability: a requested `dt` above the critical step is refused before anything runs, and a
-//! run forced above it ends `unstable` (the guards), never with non-finite numbers.
+//! Stability: a requested `dt` above the largest step stable in a dense pile is refused before
+//! anything runs, and a run forced above the critical step ends `unstable` (the guards), never
+//! with non-finite numbers.
 
 use super::{DENSITY, RADIUS, Record, params};
 use uq_dem::{ParticleSpec, TimeStep, Vec3, Wall, World, WorldConfig};
@@ -34,17 +35,36 @@ pub fn critical_dt_by_hand() -> f64 {
     dt
 }
 
-/// A `dt` 1 % above the critical step is refused with an error naming `dt` and stating the
+/// The dense-pile bound by hand: the single-contact limits with `w -> sqrt(12) w` and
+/// `eta -> sqrt(12) eta` (Gershgorin: twelve equal contacts on one sphere at most).
+pub fn stable_dt_by_hand() -> f64 {
+    let w = World::new(config(TimeStep::default()), &[sphere()]).unwrap();
+    let m = w.particles().mass[0];
+    let mat = w.materials();
+    let z = 12f64.sqrt();
+    let mut dt: f64 = f64::INFINITY;
+    for (law, kn, m_star) in [
+        (mat.pp, std::f64::consts::PI * RADIUS * super::YOUNGS_MODULUS / 2.0, 0.5 * m),
+        (mat.pw, std::f64::consts::PI * RADIUS * super::YOUNGS_MODULUS, m),
+    ] {
+        let (w0, eta) = (z * (kn / m_star).sqrt(), z * law.eta);
+        let wt = z * (3.5 * law.r_k * kn / m_star).sqrt();
+        dt = dt.min(2.0 * ((1.0 + eta * eta).sqrt() - eta) / w0).min(2.0 / wt);
+    }
+    dt
+}
+
+/// A `dt` 1 % above the dense-pile bound is refused with an error naming `dt` and stating the
 /// limit; the limit must equal the hand computation (tolerance 1e-12: same formula, round-off).
 pub fn stability_refusal() -> Record {
     let t = Instant::now();
-    let expected = critical_dt_by_hand();
+    let expected = stable_dt_by_hand();
     let res = World::new(config(TimeStep::Fixed(1.01 * expected)), &[sphere()]);
     let accepted_below = World::new(config(TimeStep::Fixed(0.99 * expected)), &[sphere()]).is_ok();
     let (measured, detail, refused) = match res {
         Ok(_) => (f64::NAN, "dt above the limit was accepted".to_string(), false),
         Err(e) => {
-            let limit = World::new(config(TimeStep::default()), &[sphere()]).unwrap().dt_critical();
+            let limit = World::new(config(TimeStep::default()), &[sphere()]).unwrap().dt_stable();
             let names_limit = e.field == "dt" && e.message.contains(&format!("{limit:.6e}"));
             (limit, format!("{e}"), names_limit)
         }

@@ -109,7 +109,7 @@ fn degenerate_walls_are_refused() {
 fn adding_a_smaller_particle_that_breaks_dt_is_refused() {
     let mut c = good();
     let w0 = World::new(good(), &[sphere()]).unwrap();
-    c.time_step = TimeStep::Fixed(0.9 * w0.dt_critical());
+    c.time_step = TimeStep::Fixed(0.9 * w0.dt_stable());
     let mut w = World::new(c, &[sphere()]).unwrap();
     let tiny = ParticleSpec::new(Vec3::new(1.0, 0.0, 0.0), 0.0005, 1111.0);
     let e = w.add_particles(&[tiny]).unwrap_err();
