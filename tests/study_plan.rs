@@ -243,3 +243,22 @@ fn a_tied_input_takes_its_sources_value_in_every_run() {
     assert_eq!(e.field, "inputs.pw.dynamic_friction_deg");
     assert!(e.message.contains("through same_as") && e.message.contains("dynamic <= static"), "{}", e.message);
 }
+
+#[test]
+fn given_points_take_their_samples_values_and_the_design_varies_the_rest() {
+    let p = plan(
+        "name = \"g\"\nmodel = \"noop\"\nseed = 4\n[design]\nkind = \"lhs\"\nn = 4\nreplicates = 2\n[inputs]\nx1 = { dist = \"points\", values = [0.5, -1.0, 2.0, 0.25] }\nx2 = { dist = \"uniform\", low = 0.0, high = 1.0 }\n",
+    );
+    // Sample i keeps x1 = values[i] in both of its replicates.
+    assert_eq!(column(&p, "x1"), vec![0.5, 0.5, -1.0, -1.0, 2.0, 2.0, 0.25, 0.25]);
+    // x2 alone is the Latin hypercube: one sample in each quarter of [0, 1).
+    let mut quarters: Vec<usize> = column(&p, "x2").iter().step_by(2).map(|x| (x * 4.0) as usize).collect();
+    quarters.sort();
+    assert_eq!(quarters, vec![0, 1, 2, 3]);
+    // One value per sample, no more and no fewer; and not in a grid.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/test-study.toml");
+    let e = Study::parse("name = \"g\"\nmodel = \"noop\"\nseed = 4\n[design]\nkind = \"lhs\"\nn = 3\n[inputs]\nx1 = { dist = \"points\", values = [0.5, 1.0] }\n", &path).unwrap_err();
+    assert_eq!(e.field, "inputs.x1.values");
+    let e = Study::parse("name = \"g\"\nmodel = \"noop\"\nseed = 4\n[design]\nkind = \"grid\"\nlevels = 2\n[inputs]\nx1 = { dist = \"points\", values = [0.5, 1.0] }\n", &path).unwrap_err();
+    assert_eq!(e.field, "inputs.x1");
+}

@@ -252,6 +252,18 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     if d.levels.is_some() && d.kind != DesignKind::Grid {
         return Err(InputError::new("design.levels", "levels belong to a grid design only"));
     }
+    let given: Vec<&Input> = inputs.iter().filter(|i| matches!(i.dist, Dist::Points { .. })).collect();
+    if let Some(i) = given.first() {
+        if !matches!(d.kind, DesignKind::Mc | DesignKind::Lhs | DesignKind::Sobol) {
+            return Err(InputError::new(format!("inputs.{}", i.name), format!("given points need an mc, lhs or sobol design (one value per sample), not {}", d.kind.as_str())));
+        }
+        for i in &given {
+            let Dist::Points { values } = &i.dist else { unreachable!() };
+            if values.len() as u64 != d.n.unwrap_or(0) {
+                return Err(InputError::new(format!("inputs.{}.values", i.name), format!("{} values for design.n = {} samples: give one per sample", values.len(), d.n.unwrap_or(0))));
+            }
+        }
+    }
     if d.kind == DesignKind::Grid {
         let continuous = inputs.iter().any(|i| !matches!(i.dist, Dist::Fixed { .. } | Dist::Values { .. } | Dist::SameAs { .. }));
         match d.levels {

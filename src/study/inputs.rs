@@ -40,6 +40,12 @@ pub enum Dist {
     Values {
         values: Vec<f64>,
     },
+    /// Given values, one per parameter sample in order: sample `i` takes `values[i]`. Not a
+    /// dimension of the design (the design's points vary the other inputs), so a study can
+    /// place runs where it chooses (a calibration's next round at posterior draws).
+    Points {
+        values: Vec<f64>,
+    },
     /// The value another input of the study takes in the same run: two inputs that must move
     /// together (a material's rolling friction on particles and walls) are one dimension of
     /// the design, not two crossed ones.
@@ -154,7 +160,7 @@ impl Input {
                     format!("a normal is unbounded but {name} must lie in {range}: use dist = \"truncated_normal\""),
                 ));
             }
-            Dist::Values { values } => {
+            Dist::Values { values } | Dist::Points { values } => {
                 for v in values {
                     in_range("values", *v)?;
                 }

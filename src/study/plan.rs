@@ -85,16 +85,24 @@ impl Plan {
                 Some((i, names.iter().position(|n| n == source)?))
             })
             .collect();
+        // Inputs given as points take their sample's value; the design varies the others.
+        let given = |i: usize| match &study.inputs[i].dist {
+            Dist::Points { values } => Some(values),
+            _ => None,
+        };
+        let varied: Vec<usize> = varied.into_iter().filter(|&i| given(i).is_none()).collect();
         let varied_names: Vec<String> = varied.iter().map(|&i| names[i].clone()).collect();
         let marginals: Vec<_> = study.inputs.iter().map(|i| &i.marginal).collect();
         let levels: Vec<usize> =
             varied.iter().map(|&i| marginals[i].levels(study.design.levels.unwrap_or(1) as usize)).collect();
         let points = design_rows(&study.design, &varied_names, &levels, derive_seed(study.seed, stream::DESIGN, 0))?;
 
-        let value_of = |i: usize, u: &[f64]| match varied.iter().position(|&v| v == i) {
-            Some(k) => marginals[i].quantile(u[k]),
-            None => marginals[i].quantile(0.5),
+        let value_at = |i: usize, sample: u64, u: &[f64]| match (given(i), varied.iter().position(|&v| v == i)) {
+            (Some(values), _) => values[sample as usize],
+            (None, Some(k)) => marginals[i].quantile(u[k]),
+            (None, None) => marginals[i].quantile(0.5),
         };
+        let value_of = |i: usize, u: &[f64]| value_at(i, 0, u);
         let pairs = friction_pairs(&names);
         for (contact, s, d) in &pairs {
             if study.inputs[*s].is_fixed() && study.inputs[*d].is_fixed() {
@@ -110,7 +118,7 @@ impl Plan {
         let mut touched = vec![0u64; pairs.len()];
         let mut samples = Vec::with_capacity(points.len());
         for p in &points {
-            let mut values: Vec<f64> = (0..names.len()).map(|i| value_of(i, &p.u)).collect();
+            let mut values: Vec<f64> = (0..names.len()).map(|i| value_at(i, p.sample, &p.u)).collect();
             let tie = |values: &mut Vec<f64>| ties.iter().for_each(|&(i, src)| values[i] = values[src]);
             tie(&mut values);
             for (k, (contact, s, d)) in pairs.iter().enumerate() {
@@ -136,7 +144,7 @@ impl Plan {
                                 ));
                             }
                             for &i in [s, d] {
-                                if study.inputs[i].is_varied() {
+                                if study.inputs[i].is_varied() && given(i).is_none() {
                                     values[i] = marginals[i].quantile(uniform_open(&mut rng));
                                 }
                             }

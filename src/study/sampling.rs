@@ -28,7 +28,7 @@ impl Marginal {
                 let hi = high.map_or(range.hi, |h| h.min(range.hi));
                 TruncatedNormal::new(field, mean, sd, k.unwrap_or(f64::INFINITY), (lo, hi))?.into()
             }
-            Dist::Values { ref values } => {
+            Dist::Values { ref values } | Dist::Points { ref values } => {
                 if values.is_empty() {
                     return Err(InputError::new(format!("{field}.values"), "the list of values is empty"));
                 }
