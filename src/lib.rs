@@ -9,8 +9,9 @@
 //!
 //! This crate is the shell over them: the models a study evaluates ([`model`]), study files and
 //! plans ([`study`]), the results folder's format ([`results`]), the batch runner ([`runner`]),
-//! the summaries and reports ([`summary`], [`plot`]), and the command line ([`cli`]).
-//! Data flows one way: study file -> plan -> runs -> summaries.
+//! the summaries and reports ([`summary`], [`plot`]), calibration in rounds ([`calibrate`]) and the
+//! command line ([`cli`]). Data flows one way: study file -> plan -> runs -> summaries ->
+//! surrogate -> calibration.
 
 pub use uq_base as base;
 pub use uq_dem as dem;
@@ -21,6 +22,7 @@ pub use uq_verify as verify;
 pub use uq_base::CODE_VERSION;
 pub use uq_base::error;
 
+pub mod calibrate;
 pub mod cli;
 pub mod cpu_time;
 pub mod model;

@@ -2,6 +2,7 @@
 //! `main` stays thin; a command's work lives in the library modules it calls.
 
 pub mod bench;
+pub mod calibrate;
 pub mod plan;
 pub mod predict;
 pub mod run;
@@ -42,6 +43,8 @@ pub enum Command {
     Summarize(summarize::Args),
     /// Evaluate a folder's saved surrogate: the predicted mean, its sd and the noise sd.
     Predict(predict::Args),
+    /// Calibrate inputs against an experiment: rounds of runs, a surrogate, a posterior, a check.
+    Calibrate(calibrate::Args),
     /// Plan (or reuse the plan), run what is missing, and summarize: a whole study in one command.
     Study(study::Args),
 }
@@ -77,6 +80,7 @@ pub fn main() -> ExitCode {
         Command::Status(a) => status::run(a),
         Command::Summarize(a) => summarize::run(a),
         Command::Predict(a) => predict::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
         Command::Study(a) => study::run(a),
     };
     match result {

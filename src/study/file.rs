@@ -360,7 +360,7 @@ fn line_of_offset(source: &str, offset: usize) -> usize {
 }
 
 /// Appends the line of the error's field (its deepest part present in the file) to the message.
-fn locate(mut e: InputError, source: &str) -> InputError {
+pub(crate) fn locate(mut e: InputError, source: &str) -> InputError {
     if let Some(line) = line_of_field(source, &e.field) {
         e.message = format!("{} (line {line})", e.message);
     }

@@ -213,7 +213,7 @@ pub(crate) fn number(v: &toml::Value, field: &str) -> Result<f64, InputError> {
 }
 
 /// Figures given inline, or a reference into the built-in paper figures.
-fn figures(v: &toml::Value, field: &str) -> Result<Figures, InputError> {
+pub(crate) fn figures(v: &toml::Value, field: &str) -> Result<Figures, InputError> {
     match v {
         toml::Value::String(reference) => {
             let paper: toml::Table = toml::from_str(PAPER_TOML).expect("the built-in paper.toml parses");

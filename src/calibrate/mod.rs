@@ -1,0 +1,195 @@
+//! `uq calibrate`: Bayesian calibration of a few inputs against an experiment, in rounds of real
+//! runs, on a surrogate (docs/calibration.md).
+//!
+//! Each round is an ordinary study folder under the calibration folder ([`rounds`]). After a
+//! round, the surrogate of the target output is fitted to every round's runs ([`emulator`]),
+//! the posterior of the calibrated inputs is sampled on it ([`crate::stats::posterior`]), and the
+//! next round's runs are placed at draws from that posterior. The rounds stop when no posterior
+//! mean or sd moves more than the tolerance (a fraction of its prior's width) from one round to
+//! the next, or at `max_rounds`; a last round of runs at posterior draws, the predictive check,
+//! compares the calibrated model with the experiment as any study is compared ([`report`]).
+//!
+//! Everything is a function of the calibration file and the runs: running `uq calibrate` again
+//! continues where it stopped, and a calibration stopped at any moment ends with the posterior
+//! it would have had without the stop, bit for bit.
+
+pub mod emulator;
+pub mod report;
+pub mod rounds;
+pub mod spec;
+
+use crate::error::InputError;
+use crate::results::{Results, atomic};
+use crate::runner::RunOptions;
+use crate::stats::derive_seed;
+use crate::stats::posterior::{
+    MeanTarget, Posterior, Prior, SamplerOptions, SdTarget, Summary, mean_log_likelihood, next_round_design, round_convergence, sample_posterior, sd_log_likelihood, summarize,
+};
+use crate::study::{Plan, Study};
+use anyhow::{Context, Result};
+use emulator::Emulator;
+use rounds::Round;
+use spec::CalibrationSpec;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// The frozen copy of the calibration file in its folder.
+pub const CALIBRATION_FILE: &str = "calibration.toml";
+
+/// Seed streams of a calibration (beside the rounds' study seeds).
+mod stream {
+    pub const SURROGATE: u64 = 41;
+    pub const SAMPLER: u64 = 42;
+    pub const DESIGN: u64 = 43;
+}
+
+/// One round's posterior, as the report shows its path.
+#[derive(Debug, Clone)]
+pub struct RoundPosterior {
+    pub round: usize,
+    pub n_runs: usize,
+    pub summary: Summary,
+    /// Mean and sd shifts against the previous round, as fractions of the prior widths.
+    pub shifts: Option<Vec<(f64, f64)>>,
+}
+
+/// What a finished calibration holds.
+pub struct Calibration {
+    pub spec: CalibrationSpec,
+    pub dir: PathBuf,
+    pub rounds: Vec<RoundPosterior>,
+    pub converged: bool,
+    pub emulator: Emulator,
+    pub posterior: Posterior,
+    pub predictive: PathBuf,
+}
+
+/// How `uq calibrate` ended.
+pub enum Outcome {
+    Done(Box<Calibration>),
+    /// Stopped (Ctrl-C, a time limit) inside `folder`; run again to continue.
+    Stopped { folder: PathBuf },
+}
+
+pub fn priors(spec: &CalibrationSpec) -> Vec<Prior> {
+    spec.calibrated.iter().map(|c| c.prior).collect()
+}
+
+/// Runs (or continues) the calibration of `spec` in `dir`.
+pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &AtomicBool, log: &mut dyn FnMut(&str)) -> Result<Outcome> {
+    freeze(spec, dir)?;
+    let priors = priors(spec);
+    let mut history: Vec<RoundPosterior> = Vec::new();
+    let mut folders: Vec<(String, Results)> = Vec::new();
+    let mut last: Option<(Emulator, Posterior)> = None;
+    let mut converged = false;
+    for k in 0..spec.rounds.max_rounds {
+        let round = Round::Design(k);
+        let points = match &last {
+            None => None,
+            Some((_, post)) => Some(next_round_design(&priors, &post.samples, spec.rounds.runs_per_round, derive_seed(spec.seed, stream::DESIGN, k as u64))?),
+        };
+        let folder = round.folder();
+        if !run_round(spec, dir, round, points.as_deref(), run, cancel, log)? {
+            return Ok(Outcome::Stopped { folder: dir.join(&folder) });
+        }
+        folders.push((folder.clone(), Results::read(&dir.join(&folder))?));
+        let emulator = Emulator::fit(spec, &folders, derive_seed(spec.seed, stream::SURROGATE, k as u64))?;
+        let post = posterior(spec, &emulator, derive_seed(spec.seed, stream::SAMPLER, k as u64))?;
+        let summary = summarize(&priors, &post)?;
+        let shifts = match history.last() {
+            Some(prev) => {
+                let c = round_convergence(&priors, &prev.summary.marginals, &summary.marginals, spec.rounds.tolerance)?;
+                converged = c.converged;
+                Some(c.shifts.iter().map(|s| (s.mean_shift, s.sd_shift)).collect())
+            }
+            None => None,
+        };
+        let line: Vec<String> = spec.calibrated.iter().zip(&summary.marginals).map(|(c, m)| format!("{} {:.4} (sd {:.4})", c.name, m.post_mean, m.post_sd)).collect();
+        log(&format!("round {k}: {} runs in all; posterior {}{}", emulator.runs.len(), line.join(", "), if converged { "; converged" } else { "" }));
+        history.push(RoundPosterior { round: k, n_runs: emulator.runs.len(), summary, shifts });
+        last = Some((emulator, post));
+        if converged {
+            break;
+        }
+    }
+    let (emulator, posterior) = last.expect("max_rounds >= 1");
+    let points = next_round_design(&priors, &posterior.samples, spec.rounds.predictive_runs, derive_seed(spec.seed, stream::DESIGN, u64::MAX))?;
+    if !run_round(spec, dir, Round::Predictive, Some(&points), run, cancel, log)? {
+        return Ok(Outcome::Stopped { folder: dir.join(Round::Predictive.folder()) });
+    }
+    let predictive = dir.join(Round::Predictive.folder());
+    crate::summary::summarize_to_folder(&predictive, &crate::summary::Options::default())?;
+    let c = Calibration { spec: spec.clone(), dir: dir.to_path_buf(), rounds: history, converged, emulator, posterior, predictive };
+    report::write(&c)?;
+    Ok(Outcome::Done(Box::new(c)))
+}
+
+/// The posterior of the calibrated inputs on the emulator.
+fn posterior(spec: &CalibrationSpec, emulator: &Emulator, seed: u64) -> Result<Posterior> {
+    let e = &spec.target.experiment;
+    let n = e.n.expect("checked when parsed") as usize;
+    let mean_target = MeanTarget { mean: e.mean, se: e.sd / (n as f64).sqrt() };
+    let sd_target = spec.target.sd.then_some(SdTarget { sd: e.sd, trials: n });
+    let ll = |theta: &[f64]| {
+        let at = emulator.at(theta);
+        let mut ll = mean_log_likelihood(&mean_target, at.mean, at.mean_sd);
+        if let Some(t) = &sd_target {
+            ll += sd_log_likelihood(t, at.spread, 0.0);
+        }
+        ll
+    };
+    Ok(sample_posterior(&priors(spec), ll, &SamplerOptions { seed, ..SamplerOptions::default() })?)
+}
+
+/// The frozen calibration file and scene: a folder holds one calibration, and a changed file is
+/// refused rather than mixed with the runs of the old one.
+fn freeze(spec: &CalibrationSpec, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let frozen = dir.join(CALIBRATION_FILE);
+    match std::fs::read_to_string(&frozen) {
+        Ok(old) if crate::results::study_identity(&old, &spec.source) == crate::results::StudyIdentity::Same => {}
+        Ok(_) => {
+            return Err(InputError::new("", format!("{} holds a different calibration (its {CALIBRATION_FILE} differs from this file); calibrate into another folder with --out", dir.display()))
+                .in_file(&spec.path)
+                .into());
+        }
+        Err(_) => atomic::write(&frozen, spec.source.as_bytes(), atomic::Durability::Synced)?,
+    }
+    if let Some(scene) = &spec.scene {
+        let bytes = std::fs::read(scene).with_context(|| format!("reading {}", scene.display()))?;
+        let copy = dir.join(crate::results::SCENE_FILE);
+        match std::fs::read(&copy) {
+            Ok(old) if old == bytes => {}
+            Ok(_) => {
+                return Err(InputError::new("scene", format!("{} was calibrated with another scene file; calibrate into another folder with --out", dir.display())).in_file(&spec.path).into());
+            }
+            Err(_) => atomic::write(&copy, &bytes, atomic::Durability::Synced)?,
+        }
+    }
+    Ok(())
+}
+
+/// Writes, plans and runs one round; `false` when it was stopped before all its runs finished.
+fn run_round(spec: &CalibrationSpec, dir: &Path, round: Round, points: Option<&[Vec<f64>]>, run: &RunOptions, cancel: &AtomicBool, log: &mut dyn FnMut(&str)) -> Result<bool> {
+    let text = rounds::study_text(spec, round, points);
+    let file = dir.join(format!("{}.toml", round.folder()));
+    match std::fs::read_to_string(&file) {
+        Ok(old) if old == text => {}
+        Ok(_) => anyhow::bail!("{} differs from what this calibration writes for it: the runs so far came from other settings (remove the calibration folder to start over)", file.display()),
+        Err(_) => atomic::write(&file, text.as_bytes(), atomic::Durability::Synced)?,
+    }
+    let study = Study::load(&file)?;
+    let plan = Plan::new(&study).map_err(|e| study.locate(e))?;
+    let folder = dir.join(round.folder());
+    crate::results::write_plan(&study, &plan, &folder)?;
+    let report = crate::runner::run(&folder, run, cancel)?;
+    if !report.complete() {
+        log(&format!("{}: stopped with {} of {} runs recorded; run `uq calibrate` again to continue", round.folder(), report.counts.ok + report.counts.failed, report.counts.total));
+        return Ok(false);
+    }
+    if report.counts.ok == 0 {
+        anyhow::bail!("{}: no run ended ok ({} failed): see `uq status {}`", round.folder(), report.counts.failed, folder.display());
+    }
+    Ok(true)
+}

@@ -1,0 +1,294 @@
+//! The calibration file: what to calibrate, against what, and in how many rounds.
+//!
+//! ```toml
+//! name = "rolling-width"            # the calibration folder's name (results/<name>)
+//! model = "repose-box"
+//! scene = "scenes/repose-box.toml"  # relative to this file, as in a study file
+//! seed = 2701
+//!
+//! [calibrate.pp]                    # the calibrated inputs and their priors
+//! rolling_friction = { prior = "uniform", low = 0.0, high = 0.1 }
+//! [calibrate.box]
+//! width = { prior = "truncated_normal", mean = 0.025, sd = 0.01, low = 0.012, high = 0.05 }
+//!
+//! [inputs]                          # every other input, as a study file gives it: fixed, or
+//! pw.rolling_friction = { dist = "same_as", input = "pp.rolling_friction" }   # nuisance drawn
+//!
+//! [target]
+//! output = "angle_deg"
+//! experiment = "table2.experiment"  # or { mean = 40.9, sd = 1.65, n = 500 }
+//! sd = false                        # true: the experiment's sd is a target too
+//!
+//! [rounds]
+//! max_rounds = 4                    # rounds of runs before the predictive check
+//! runs_per_round = 30
+//! tolerance = 0.05                  # converged when no posterior mean or sd moves more than this
+//!                                   # fraction of its prior's width between rounds
+//! predictive_runs = 30              # the final check: real runs at posterior draws
+//! ```
+//!
+//! Errors name the file, the field, its line and what is allowed, before any run.
+
+use crate::error::{InputError, nearest};
+use crate::stats::posterior::Prior;
+use crate::study::inputs::PhysicalRange;
+use crate::study::validation::{Figures, figures, number};
+use std::path::{Path, PathBuf};
+
+/// One calibrated input.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibrated {
+    pub name: String,
+    pub prior: Prior,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    pub output: String,
+    pub experiment: Figures,
+    /// The experiment's sd is a target as well as its mean.
+    pub sd: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rounds {
+    pub max_rounds: usize,
+    pub runs_per_round: usize,
+    pub tolerance: f64,
+    pub predictive_runs: usize,
+}
+
+#[derive(Debug, Clone)]
+pub struct CalibrationSpec {
+    pub path: PathBuf,
+    pub source: String,
+    pub name: String,
+    pub model: String,
+    /// The scene file, resolved against the calibration file.
+    pub scene: Option<PathBuf>,
+    pub seed: u64,
+    pub friction_policy: Option<String>,
+    pub calibrated: Vec<Calibrated>,
+    /// The `[inputs]` table as written: the rounds' studies take it whole.
+    pub inputs: toml::Table,
+    pub target: Target,
+    pub rounds: Rounds,
+}
+
+const TOP_KEYS: [&str; 10] = ["name", "model", "scene", "seed", "dynamic_exceeds_static", "calibrate", "inputs", "target", "rounds", "claim_chunk"];
+const TARGET_KEYS: [&str; 3] = ["output", "experiment", "sd"];
+const ROUND_KEYS: [&str; 4] = ["max_rounds", "runs_per_round", "tolerance", "predictive_runs"];
+
+impl CalibrationSpec {
+    pub fn load(path: &Path) -> Result<CalibrationSpec, InputError> {
+        let source = std::fs::read_to_string(path).map_err(|e| InputError::new("", format!("cannot read the calibration file: {e}")).in_file(path))?;
+        Self::parse(&source, path)
+    }
+
+    pub fn parse(source: &str, path: &Path) -> Result<CalibrationSpec, InputError> {
+        let locate = |e: InputError| crate::study::file::locate(e, source).in_file(path);
+        let doc: toml::Table = source.parse().map_err(|e: toml::de::Error| InputError::new("", format!("invalid calibration file: {}", e.message().trim())).in_file(path))?;
+        parse(&doc, source, path).map_err(locate)
+    }
+}
+
+fn string(doc: &toml::Table, key: &str) -> Result<String, InputError> {
+    match doc.get(key) {
+        Some(toml::Value::String(s)) if !s.is_empty() => Ok(s.clone()),
+        Some(_) => Err(InputError::new(key, "must be a non-empty string")),
+        None => Err(InputError::new(key, "is missing")),
+    }
+}
+
+fn positive_integer(t: &toml::Table, key: &str, field: &str, default: Option<usize>) -> Result<usize, InputError> {
+    match t.get(key) {
+        Some(toml::Value::Integer(i)) if *i >= 1 => Ok(*i as usize),
+        Some(v) => Err(InputError::new(field, format!("{v} is outside the allowed range [1, inf): a whole number"))),
+        None => default.ok_or_else(|| InputError::new(field, "is missing")),
+    }
+}
+
+fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec, InputError> {
+    if let Some(k) = doc.keys().find(|k| !TOP_KEYS.contains(&k.as_str())) {
+        let hint = nearest(k, TOP_KEYS.iter().copied()).map(|n| format!(" (did you mean `{n}`?)")).unwrap_or_default();
+        return Err(InputError::new(k.as_str(), format!("unknown key{hint}; allowed: {}", TOP_KEYS.join(", "))));
+    }
+    let name = string(doc, "name")?;
+    if !name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.')) || name.starts_with('.') {
+        return Err(InputError::new("name", format!("{name:?} cannot name a results folder: use letters, digits, '-', '_', '.'")));
+    }
+    let model = string(doc, "model")?;
+    let entry = crate::study::registry::entry(&model)?;
+    let scene = match doc.get("scene") {
+        Some(toml::Value::String(s)) => {
+            let p = path.parent().unwrap_or(Path::new(".")).join(s);
+            if !p.is_file() {
+                return Err(InputError::new("scene", format!("scene file {} does not exist (a path relative to the calibration file)", p.display())));
+            }
+            Some(p)
+        }
+        Some(_) => return Err(InputError::new("scene", "must be a path")),
+        None if entry.needs_scene => return Err(InputError::new("scene", format!("model {model} needs a scene file"))),
+        None => None,
+    };
+    let seed = match doc.get("seed") {
+        Some(toml::Value::Integer(i)) if *i >= 0 => *i as u64,
+        Some(v) => return Err(InputError::new("seed", format!("{v} is outside the allowed range [0, 2^63)"))),
+        None => return Err(InputError::new("seed", "is missing")),
+    };
+    let friction_policy = doc.get("dynamic_exceeds_static").and_then(|v| v.as_str()).map(str::to_string);
+    let built = (entry.build)(scene.as_deref()).map_err(|e| InputError::new("scene", format!("{e:#}")))?;
+    let known = built.input_names();
+
+    let mut calibrated = Vec::new();
+    let table = doc.get("calibrate").and_then(|v| v.as_table()).ok_or_else(|| InputError::new("calibrate", "is missing: a table of the inputs to calibrate with their priors"))?;
+    collect_priors(table, "", &mut calibrated, &known, &model)?;
+    if calibrated.is_empty() {
+        return Err(InputError::new("calibrate", "names no input: give at least one, e.g. [calibrate.pp] rolling_friction = { prior = \"uniform\", low = 0.0, high = 0.1 }"));
+    }
+    let inputs = match doc.get("inputs") {
+        Some(toml::Value::Table(t)) => t.clone(),
+        Some(_) => return Err(InputError::new("inputs", "must be a table")),
+        None => toml::Table::new(),
+    };
+    for c in &calibrated {
+        if lookup(&inputs, &c.name).is_some() {
+            return Err(InputError::new(format!("inputs.{}", c.name), "is calibrated: give it in [calibrate] only"));
+        }
+    }
+
+    let t = doc.get("target").and_then(|v| v.as_table()).ok_or_else(|| InputError::new("target", "is missing: output and experiment"))?;
+    if let Some(k) = t.keys().find(|k| !TARGET_KEYS.contains(&k.as_str())) {
+        return Err(crate::study::validation::unknown("target", k, &TARGET_KEYS));
+    }
+    let output = match t.get("output") {
+        Some(toml::Value::String(s)) => s.clone(),
+        _ => return Err(InputError::new("target.output", "is missing: the output to match, e.g. \"angle_deg\"")),
+    };
+    let outputs = built.output_names();
+    if !outputs.contains(&output) {
+        let hint = nearest(&output, outputs.iter().map(String::as_str)).map(|n| format!(" (did you mean {n:?}?)")).unwrap_or_default();
+        return Err(InputError::new("target.output", format!("{output:?} is not an output of model {model}{hint}; its outputs: {}", outputs.join(", "))));
+    }
+    let experiment = figures(t.get("experiment").ok_or_else(|| InputError::new("target.experiment", "is missing: a reference such as \"table2.experiment\" or { mean, sd, n }"))?, "target.experiment")?;
+    let sd = match t.get("sd") {
+        None => false,
+        Some(toml::Value::Boolean(b)) => *b,
+        Some(_) => return Err(InputError::new("target.sd", "must be true or false")),
+    };
+    if experiment.n.is_none_or(|n| n < 2) {
+        return Err(InputError::new("target.experiment.n", "the experiment's number of trials (at least 2) is needed: its mean's standard error is sd / sqrt(n)"));
+    }
+
+    let r = match doc.get("rounds") {
+        Some(toml::Value::Table(r)) => r.clone(),
+        Some(_) => return Err(InputError::new("rounds", "must be a table")),
+        None => toml::Table::new(),
+    };
+    if let Some(k) = r.keys().find(|k| !ROUND_KEYS.contains(&k.as_str())) {
+        return Err(crate::study::validation::unknown("rounds", k, &ROUND_KEYS));
+    }
+    let tolerance = match r.get("tolerance") {
+        None => 0.05,
+        Some(v) => {
+            let x = number(v, "rounds.tolerance")?;
+            if !(x > 0.0 && x < 1.0) {
+                return Err(InputError::new("rounds.tolerance", format!("{x} is outside the allowed range (0, 1): a fraction of each prior's width")));
+            }
+            x
+        }
+    };
+    let rounds = Rounds {
+        max_rounds: positive_integer(&r, "max_rounds", "rounds.max_rounds", Some(4))?,
+        runs_per_round: positive_integer(&r, "runs_per_round", "rounds.runs_per_round", Some(30))?,
+        tolerance,
+        predictive_runs: positive_integer(&r, "predictive_runs", "rounds.predictive_runs", Some(30))?,
+    };
+    Ok(CalibrationSpec {
+        path: path.to_path_buf(),
+        source: source.to_string(),
+        name,
+        model,
+        scene,
+        seed,
+        friction_policy,
+        calibrated,
+        inputs,
+        target: Target { output, experiment, sd },
+        rounds,
+    })
+}
+
+/// The value at a dotted name in a nested table.
+pub fn lookup<'a>(t: &'a toml::Table, name: &str) -> Option<&'a toml::Value> {
+    let mut parts = name.split('.').peekable();
+    let mut table = t;
+    while let Some(p) = parts.next() {
+        let v = table.get(p)?;
+        if parts.peek().is_none() {
+            return Some(v);
+        }
+        table = v.as_table()?;
+    }
+    None
+}
+
+/// Walks `[calibrate]`: a leaf is a table with `prior`; anything else a group of inputs.
+fn collect_priors(t: &toml::Table, prefix: &str, out: &mut Vec<Calibrated>, known: &[String], model: &str) -> Result<(), InputError> {
+    for (k, v) in t {
+        let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        let field = format!("calibrate.{name}");
+        match v {
+            toml::Value::Table(leaf) if leaf.contains_key("prior") => {
+                if !known.contains(&name) {
+                    let hint = nearest(&name, known.iter().map(String::as_str)).map(|n| format!("; did you mean {n}?")).unwrap_or_default();
+                    return Err(InputError::new(field, format!("model {model} has no input {name}{hint}")));
+                }
+                out.push(Calibrated { name: name.clone(), prior: prior(leaf, &field, &name)? });
+            }
+            toml::Value::Table(group) => collect_priors(group, &name, out, known, model)?,
+            _ => return Err(InputError::new(field, "must be a table with a prior, e.g. { prior = \"uniform\", low = 0.0, high = 0.1 }")),
+        }
+    }
+    Ok(())
+}
+
+/// A prior: `uniform` on `[low, high]` or `truncated_normal` to `[low, high]`, inside the input's
+/// physical range (a calibrated input needs finite bounds: they are the sampler's range).
+fn prior(t: &toml::Table, field: &str, name: &str) -> Result<Prior, InputError> {
+    let kind = t.get("prior").and_then(|v| v.as_str()).unwrap_or("");
+    let allowed: &[&str] = match kind {
+        "uniform" => &["prior", "low", "high"],
+        "truncated_normal" => &["prior", "mean", "sd", "low", "high"],
+        other => return Err(InputError::new(format!("{field}.prior"), format!("{other:?} is not a prior: \"uniform\" or \"truncated_normal\""))),
+    };
+    if let Some(k) = t.keys().find(|k| !allowed.contains(&k.as_str())) {
+        return Err(crate::study::validation::unknown(field, k, allowed));
+    }
+    let get = |k: &str| t.get(k).map(|v| number(v, &format!("{field}.{k}"))).transpose()?.ok_or_else(|| InputError::new(format!("{field}.{k}"), "is missing"));
+    let (lo, hi) = (get("low")?, get("high")?);
+    let range = PhysicalRange::of(name);
+    for (k, x) in [("low", lo), ("high", hi)] {
+        if !(x.is_finite() && range.contains(x)) {
+            return Err(InputError::new(format!("{field}.{k}"), format!("{x} is outside the physical range of {name}, {range}")));
+        }
+    }
+    if !(hi > lo) {
+        return Err(InputError::new(format!("{field}.high"), format!("{hi} must be above low = {lo}")));
+    }
+    let p = match kind {
+        "uniform" => Prior::Uniform { lo, hi },
+        _ => {
+            let (mean, sd) = (get("mean")?, get("sd")?);
+            if !(mean >= lo && mean <= hi) {
+                return Err(InputError::new(format!("{field}.mean"), format!("{mean} is outside the prior's range [{lo}, {hi}]")));
+            }
+            if !(sd > 0.0 && sd.is_finite()) {
+                return Err(InputError::new(format!("{field}.sd"), format!("{sd} is outside the allowed range (0, inf)")));
+            }
+            Prior::TruncatedNormal { mean, sd, lo, hi }
+        }
+    };
+    p.check().map_err(|m| InputError::new(field.to_string(), m))?;
+    Ok(p)
+}

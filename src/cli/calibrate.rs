@@ -1,0 +1,50 @@
+//! `uq calibrate FILE [--out DIR] [--jobs N]`: calibrate inputs against an experiment in rounds
+//! of runs (the library's `calibrate` does the work; this is the shell: files, Ctrl-C, output).
+
+use crate::calibrate::{self, Outcome, spec::CalibrationSpec};
+use crate::runner::RunOptions;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The calibration file (TOML; docs/calibration.md).
+    pub file: PathBuf,
+    /// The calibration folder (default: results/<name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads for the rounds' runs (default: all cores).
+    #[arg(long, short)]
+    pub jobs: Option<usize>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let spec = CalibrationSpec::load(&args.file)?;
+    let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&spec.name));
+    // As `uq run`: the first signal stops claiming and writes what finished, the second leaves.
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("stopping: finishing part files, giving unfinished runs back (signal again to leave at once)");
+    })?;
+    let mut opts = RunOptions::default();
+    if let Some(j) = args.jobs {
+        opts.jobs = j.max(1);
+    }
+    let mut log = |line: &str| println!("{line}");
+    match calibrate::calibrate(&spec, &dir, &opts, &cancel, &mut log)? {
+        Outcome::Stopped { folder } => {
+            println!("stopped in {}; `uq calibrate {}` continues", folder.display(), args.file.display());
+            Ok(ExitCode::from(130))
+        }
+        Outcome::Done(c) => {
+            println!("wrote {}/ (calibration.json, posterior.parquet, report.md, report.html)", c.dir.display());
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,139 @@
+//! `uq calibrate` against closed forms: a linear model with noise and a normal prior has a normal
+//! posterior; a model that identifies only a sum shows the ridge; a prior that excludes the truth
+//! says so; a stopped calibration resumes to the same posterior bit for bit; bad files are
+//! refused before any run.
+
+mod runner_support;
+use runner_support::*;
+use std::path::Path;
+
+/// y = 2 x1 + x2 + N(0, 0.1^2), x2 ~ U(0, 1) the nuisance: the model's mean is 2 theta + 0.5.
+fn linear(prior: &str, extra: &str) -> String {
+    format!(
+        r#"name = "lin"
+model = "linear"
+seed = 7
+[calibrate]
+x1 = {prior}
+[inputs]
+x2 = {{ dist = "uniform", low = 0.0, high = 1.0 }}
+b1 = 2.0
+noise_sd = 0.1
+{extra}
+[target]
+output = "y"
+experiment = {{ mean = 3.5, sd = 2.0, n = 100 }}
+[rounds]
+max_rounds = 3
+runs_per_round = 50
+tolerance = 0.02
+predictive_runs = 10
+"#
+    )
+}
+
+fn calibration(dir: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(dir.join("calibration.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn a_linear_model_with_a_normal_prior_has_the_closed_form_posterior() {
+    let root = scratch("calibrate-linear");
+    write(&root, "lin.toml", &linear(r#"{ prior = "truncated_normal", mean = 1.0, sd = 1.0, low = -7.0, high = 9.0 }"#, ""));
+    uq_ok(&root, &["calibrate", "lin.toml", "--out", "out", "--jobs", "2"]);
+    let c = calibration(&root.join("out"));
+    // Prior N(1, 1) (its truncation 8 sd out is negligible); likelihood of the experiment's
+    // mean 3.5 with standard error 2 / sqrt(100) = 0.2 through m = 2 theta + 0.5: N(1.5, 0.1^2)
+    // in theta. Posterior precision 1 + 100, mean (1 + 100 x 1.5) / 101 = 1.4950, sd 0.0995.
+    // 5 %, as asked: the sampler's error is under 0.3 % of an sd (ESS in the thousands), the
+    // surrogate's bias at 150 runs of noise 0.1 about 1 %.
+    let x = &c["inputs"][0];
+    let (mean, sd) = (x["post_mean"].as_f64().unwrap(), x["post_sd"].as_f64().unwrap());
+    assert!((mean / 1.4950 - 1.0).abs() < 0.05, "posterior mean {mean}");
+    assert!((sd / 0.0995 - 1.0).abs() < 0.05, "posterior sd {sd}");
+    assert!(x["r_hat"].as_f64().unwrap() < 1.05);
+    assert!((x["shrinkage"].as_f64().unwrap() - 0.0995).abs() < 0.01);
+    assert_eq!(c["warnings"].as_array().unwrap().len(), 0);
+    // The predictive check ran at posterior draws and was summarized like any study.
+    assert_eq!(c["predictive"]["n_ok"], 10);
+    for f in ["posterior.parquet", "report.md", "report.html", "predictive/summary/summary.json", "round-0/plan.parquet"] {
+        assert!(root.join("out").join(f).is_file(), "{f}");
+    }
+}
+
+#[test]
+fn two_inputs_identified_only_as_a_sum_show_the_ridge() {
+    let root = scratch("calibrate-ridge");
+    let text = linear(r#"{ prior = "uniform", low = 0.0, high = 2.0 }"#, "")
+        .replace("[inputs]\nx2 = { dist = \"uniform\", low = 0.0, high = 1.0 }\nb1 = 2.0", "x2 = { prior = \"uniform\", low = 0.0, high = 2.0 }\n[inputs]")
+        .replace("mean = 3.5", "mean = 2.0");
+    write(&root, "ridge.toml", &text);
+    uq_ok(&root, &["calibrate", "ridge.toml", "--out", "out", "--jobs", "2"]);
+    let c = calibration(&root.join("out"));
+    // y = x1 + x2: the data fix the sum to 2 +/- 0.2, not the parts. Uniform priors on [0, 2]
+    // leave each marginal as wide as the ridge (sd near 2 / sqrt 12 = 0.58, against 0.2 for the
+    // sum) and the two anti-correlated: about -(1/3 - 0.01) / (1/3 + 0.01) = -0.94 exactly.
+    let r = c["correlation"][0][1].as_f64().unwrap();
+    assert!(r < -0.8, "correlation {r}");
+    for i in 0..2 {
+        let sd = c["inputs"][i]["post_sd"].as_f64().unwrap();
+        assert!(sd > 0.3, "input {i}: sd {sd}: a ridge, not a point");
+    }
+}
+
+#[test]
+fn a_prior_that_excludes_the_truth_piles_at_its_bound_and_says_so() {
+    let root = scratch("calibrate-bound");
+    write(&root, "bound.toml", &linear(r#"{ prior = "uniform", low = 0.0, high = 0.5 }"#, ""));
+    uq_ok(&root, &["calibrate", "bound.toml", "--out", "out", "--jobs", "2"]);
+    let c = calibration(&root.join("out"));
+    // The likelihood's peak is at theta = 1.5, far above the prior's 0.5.
+    assert_eq!(c["inputs"][0]["at_bound"], "upper", "{}", c["inputs"][0]);
+    assert!(!c["warnings"].as_array().unwrap().is_empty());
+    let report = std::fs::read_to_string(root.join("out/report.md")).unwrap();
+    assert!(report.contains("**Warning**"), "{report}");
+}
+
+#[test]
+fn a_stopped_calibration_resumes_to_the_same_posterior_bit_for_bit() {
+    let root = scratch("calibrate-resume");
+    let text = linear(r#"{ prior = "uniform", low = 0.0, high = 3.0 }"#, "delay_s = 0.02");
+    write(&root, "lin.toml", &text);
+    uq_ok(&root, &["calibrate", "lin.toml", "--out", "whole", "--jobs", "2"]);
+    // Killed outright in its first rounds, twice, then left to finish.
+    for wait in [700, 1900] {
+        let mut child = spawn(&root, &["calibrate", "lin.toml", "--out", "stopped", "--jobs", "2"]);
+        std::thread::sleep(std::time::Duration::from_millis(wait));
+        child.kill().unwrap();
+        child.wait().unwrap();
+    }
+    assert!(!root.join("stopped/posterior.parquet").exists(), "it was stopped before the end");
+    uq_ok(&root, &["calibrate", "lin.toml", "--out", "stopped", "--jobs", "1"]);
+    let bytes = |d: &str| std::fs::read(root.join(d).join("posterior.parquet")).unwrap();
+    assert_eq!(bytes("whole"), bytes("stopped"), "the same posterior draws");
+    let (a, b) = (calibration(&root.join("whole")), calibration(&root.join("stopped")));
+    assert_eq!(a["inputs"], b["inputs"]);
+    assert_eq!(a["path"], b["path"]);
+}
+
+#[test]
+fn bad_calibration_files_are_refused_before_any_run() {
+    let root = scratch("calibrate-errors");
+    let cases = [
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("x1 = { prior", "x9 = { prior"), "calibrate.x9", "has no input x9"),
+        (linear(r#"{ prior = "uniform", low = -1.0, high = 1.0 }"#, "").replace("[calibrate]\nx1", "[calibrate]\nnoise_sd").replace("noise_sd = 0.1\n", ""), "calibrate.noise_sd.low", "physical range"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("output = \"y\"", "output = \"z\""), "target.output", "not an output"),
+        (linear(r#"{ prior = "uniform", low = 1.0, high = 0.5 }"#, ""), "calibrate.x1.high", "must be above"),
+        (linear(r#"{ prior = "normal", low = 0.0, high = 1.0 }"#, ""), "calibrate.x1.prior", "not a prior"),
+    ];
+    for (k, (text, field, piece)) in cases.iter().enumerate() {
+        let name = format!("bad{k}.toml");
+        write(&root, &name, text);
+        let out = uq(&root, &["calibrate", &name, "--out", &format!("out{k}")]).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{field}: {err}");
+        assert!(err.contains(&name) && err.contains(field) && err.contains(piece), "{field} / {piece}: {err}");
+        assert!(err.contains("(line "), "the line is named: {err}");
+        assert!(!root.join(format!("out{k}")).exists(), "nothing is written");
+    }
+}
