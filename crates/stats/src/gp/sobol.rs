@@ -250,9 +250,12 @@ pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
             }
         }
     };
-    let s1 = (0..d).map(|i| estimate(point.s1[i], &mut rep_s1[i])).collect();
-    let st = (0..d).map(|i| estimate(point.st[i], &mut rep_st[i])).collect();
+    // Indices and shares are fractions: an interval end outside [0, 1] is cut there, which
+    // keeps every true value it held (their coverage) and drops only what cannot be.
+    let fraction = |e: Estimate| Estimate { value: e.value, lo: e.lo.max(0.0), hi: e.hi.min(1.0) };
+    let s1 = (0..d).map(|i| fraction(estimate(point.s1[i], &mut rep_s1[i]))).collect();
+    let st = (0..d).map(|i| fraction(estimate(point.st[i], &mut rep_st[i]))).collect();
     let variance = estimate(point.variance * y_var, &mut rep_v);
-    let noise_share = estimate(gp.f.sn2 / (gp.f.sn2 + point.variance), &mut rep_share);
+    let noise_share = fraction(estimate(gp.f.sn2 / (gp.f.sn2 + point.variance), &mut rep_share));
     SobolGp { s1, st, variance, noise_share, replicates }
 }
