@@ -1,7 +1,8 @@
 //! The real LAMMPS deck (studies/lammps/in.repose) for a few hundred steps, where `lmp` is
 //! installed: uq renders it from the repose-box scene and the table-1 means, LAMMPS fills the box
 //! and starts to settle, the angle script measures what is there, uq reads it back.
-//! Without LAMMPS it prints a loud SKIPPED line and passes.
+//! Ignored unless asked for (`cargo test --test external_lammps -- --ignored`, which `.ci/run`
+//! does where it could install LAMMPS); asked for without `lmp` on PATH, it fails.
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -16,11 +17,9 @@ fn on_path(program: &str) -> bool {
 }
 
 #[test]
+#[ignore = "needs LAMMPS (lmp on PATH): cargo test --test external_lammps -- --ignored"]
 fn lammps_deck_runs_a_few_hundred_steps() {
-    if !on_path("lmp") {
-        eprintln!("SKIPPED: lmp not installed (apt-get install -y lammps); the LAMMPS deck was not run");
-        return;
-    }
+    assert!(on_path("lmp"), "lmp is not on PATH (apt-get install -y lammps)");
     let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/lammps/table2-parameters-lammps.toml");
     let doc: toml::Table = std::fs::read_to_string(&study).unwrap().parse().unwrap();
     let mut table = doc["command"].clone();

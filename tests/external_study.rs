@@ -128,17 +128,15 @@ fn bad_input_is_refused_by_plan_with_nothing_written() {
 }
 
 #[test]
+#[ignore = "needs LAMMPS (lmp on PATH): cargo test --test external_study -- --ignored"]
 fn the_lammps_study_plans_the_same_samples_as_uqs_own() {
     // Paired comparison needs sample k to have the same inputs and placement seed in both engines.
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = scratch("external-paired");
     let (a, b) = (dir.join("uq"), dir.join("lammps"));
     let (pa, pb) = (root.join("studies/table2-parameters.toml"), root.join("studies/lammps/table2-parameters-lammps.toml"));
-    if !on_path("lmp") {
-        // Planning checks that `lmp` is on PATH; without it the paired plan cannot be shown.
-        eprintln!("SKIPPED: lmp not installed; the LAMMPS study cannot be planned");
-        return;
-    }
+    // Planning checks that `lmp` is on PATH; without it the paired plan cannot be made.
+    assert!(on_path("lmp"), "lmp is not on PATH (apt-get install -y lammps)");
     uq_ok(&dir, &["plan", pa.to_str().unwrap(), "--out", a.to_str().unwrap()]);
     uq_ok(&dir, &["plan", pb.to_str().unwrap(), "--out", b.to_str().unwrap()]);
     let read = |d: &Path| ParquetReader::new(std::fs::File::open(d.join("plan.parquet")).unwrap()).finish().unwrap();

@@ -40,13 +40,6 @@ fn restitution(e: f64, n_c: f64) -> Outcome {
     simulate(&[("pp.restitution", e), ("pw.restitution", e), ("fill.pp.restitution", e), ("fill.pw.restitution", e), ("time.steps_per_collision", n_c)])
 }
 
-/// An `unstable` outcome that says what happened and names the step and the limit.
-fn assert_named_unstable(o: &Outcome, what: &str) {
-    assert_eq!(o.status, Status::Unstable, "{what}: {}", o.message);
-    assert!(o.message.contains("dt = ") && o.message.contains("critical step"), "{what}: {}", o.message);
-    assert!(out(o, "angle_deg").is_nan(), "{what}: an unstable run reports no angle");
-}
-
 #[test]
 fn restitution_near_one_and_moderately_low_stay_sane() {
     for e in [0.999, 0.2] {
@@ -148,25 +141,24 @@ fn full_and_ten_times_the_modulus_with_automatic_dt_stay_stable() {
 }
 
 #[test]
-fn a_requested_dt_above_the_critical_step_is_refused_and_below_it_runs_or_names_the_limit() {
+fn a_requested_dt_above_the_dense_pile_bound_is_refused_and_below_it_runs_sane() {
     let s = scene(&[]).unwrap();
     let probe = run(&s, 3, &Control { cancel: Some(&std::sync::atomic::AtomicBool::new(true)), deadline: None }, &mut Quiet).unwrap();
-    let dt_crit = probe.dt_critical_s;
-    assert!(dt_crit.is_finite() && dt_crit > 0.0);
+    let (dt_stable, dt_crit) = (probe.dt_stable_s, probe.dt_critical_s);
+    assert!(dt_stable.is_finite() && dt_stable > 0.0);
+    // Twelve contacts' springs on one sphere: sqrt(12) times one contact's frequency, so the dense
+    // bound lies well under the single-contact one.
+    assert!(dt_stable < dt_crit / 3.0, "dense bound {dt_stable} against one contact's {dt_crit}");
 
-    let err = scene(&[("time.dt", 1.1 * dt_crit)]).and_then(|s| run(&s, 3, &Control::default(), &mut Quiet).map(|_| ())).unwrap_err();
+    let err = scene(&[("time.dt", 1.1 * dt_stable)]).and_then(|s| run(&s, 3, &Control::default(), &mut Quiet).map(|_| ())).unwrap_err();
     assert_eq!(err.field, "time.dt");
-    assert!(err.message.contains("above the critical time step"), "{err}");
+    assert!(err.message.contains("above the largest step stable in a dense pile"), "{err}");
 
-    // 0.9 x the single-contact bound: a settled pile's stiffer modes exceed it (docs/numerics.md),
-    // so the run may blow up; if it does, it must say so with the step and the limit.
-    let o = simulate(&[("time.dt", 0.9 * dt_crit)]);
-    if o.status == Status::Unstable {
-        assert!(o.message.contains("critical step") && o.message.contains("dt = "), "{}", o.message);
-        assert!(out(&o, "angle_deg").is_nan(), "an unstable run reports no angle");
-    } else {
-        assert_sane(&o, "dt = 0.9 dt_crit", 0.2);
-    }
+    // 0.9 x the bound holds in any packing: the run must end sane, at a looser energy tolerance
+    // than the default step's (the integrator's error grows with dt^2: at t_c/8 against t_c/20
+    // about six times, 0.2 of the gravity work covers it).
+    let o = simulate(&[("time.dt", 0.9 * dt_stable)]);
+    assert_sane(&o, "dt = 0.9 dt_stable", 0.2);
 }
 
 #[test]

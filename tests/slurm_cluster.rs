@@ -3,12 +3,12 @@
 //! Known answer: a local `uq run` of the same study; every run must be recorded exactly once, with
 //! bitwise the same values, also when one task is cancelled in the middle of its runs.
 //!
-//! Where Slurm cannot be installed or started, each test prints `SKIPPED: ...` straight to
-//! stderr (not captured by the test harness) and returns; with `UQ_REQUIRE_SLURM=1` it fails instead.
+//! The tests start daemons (root and apt-get where Slurm is missing), so they are ignored unless
+//! asked for: `cargo test --test slurm_cluster -- --ignored`, which `.ci/run` does; asked for
+//! where Slurm cannot start, they fail with the reason.
 
 mod runner_support;
 use runner_support::*;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
@@ -22,19 +22,15 @@ struct Cluster {
 }
 
 impl Cluster {
-    /// Starts a cluster with its state under `dir`; `None` (after a loud message) if it cannot.
-    fn start(dir: &Path) -> Option<Cluster> {
+    /// Starts a cluster with its state under `dir`.
+    fn start(dir: &Path) -> Cluster {
         let out = Command::new(script()).args(["start", dir.to_str().unwrap()]).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-        if out.status.code() == Some(77) || !out.status.success() {
+        if !out.status.success() {
             let why = stderr.lines().find(|l| l.starts_with("SKIPPED:")).unwrap_or(stderr.trim()).to_string();
-            if std::env::var("UQ_REQUIRE_SLURM").is_ok_and(|v| v == "1") {
-                panic!("Slurm is required (UQ_REQUIRE_SLURM=1) but did not start: {why}");
-            }
-            let _ = writeln!(std::io::stderr(), "\nSKIPPED: slurm_cluster: no Slurm here: {why}\n");
-            return None;
+            panic!("Slurm did not start: {why}");
         }
-        Some(Cluster { dir: dir.to_path_buf() })
+        Cluster { dir: dir.to_path_buf() }
     }
 
     fn conf(&self) -> PathBuf {
@@ -149,10 +145,11 @@ fn status(c: &Cluster, results: &Path) -> serde_json::Value {
 }
 
 #[test]
+#[ignore = "starts a local Slurm (scripts/slurm-local.sh): cargo test --test slurm_cluster -- --ignored"]
 fn an_array_of_workers_does_every_run_once_with_the_local_results() {
     let _one = ONE_CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
     let root = scratch("slurm-array");
-    let Some(c) = Cluster::start(&root.join("cluster")) else { return };
+    let c = Cluster::start(&root.join("cluster"));
     let (results, local) = plan_both(&c, &root, "array", 24, 0.2);
 
     let job = c.uq(&root, &["slurm", "results/array", "--tasks", "2", "--time", "00:05:00"]).trim().to_string();
@@ -186,7 +183,7 @@ enum Stop {
 fn cancel_one_task(name: &str, stop: Stop, check: impl FnOnce(&str, &Path)) {
     let _one = ONE_CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
     let root = scratch(&format!("slurm-{name}"));
-    let Some(c) = Cluster::start(&root.join("cluster")) else { return };
+    let c = Cluster::start(&root.join("cluster"));
     let (results, local) = plan_both(&c, &root, name, 30, 0.4);
 
     let job = c.uq(&root, &["slurm", &format!("results/{name}"), "--tasks", "2"]).trim().to_string();
@@ -231,6 +228,7 @@ fn cancel_one_task(name: &str, stop: Stop, check: impl FnOnce(&str, &Path)) {
 
 /// Slurm's own cancel (SIGTERM, as at a time limit or preemption): the worker gives its run back.
 #[test]
+#[ignore = "starts a local Slurm (scripts/slurm-local.sh): cargo test --test slurm_cluster -- --ignored"]
 fn a_task_cancelled_mid_run_loses_nothing() {
     cancel_one_task("cancel", Stop::Scancel, |log, _| {
         assert!(log.contains("giving unfinished runs back"), "the cancelled worker stopped on SIGTERM:\n{log}");
@@ -240,6 +238,7 @@ fn a_task_cancelled_mid_run_loses_nothing() {
 /// A task killed outright (SIGKILL, as by a node failure): its claim stays `running` under a dead
 /// pid, and the other worker takes it over.
 #[test]
+#[ignore = "starts a local Slurm (scripts/slurm-local.sh): cargo test --test slurm_cluster -- --ignored"]
 fn a_task_killed_mid_run_has_its_claim_taken_over() {
     cancel_one_task("kill", Stop::Kill, |log, claims| {
         assert!(!log.contains("giving unfinished runs back"), "SIGKILL leaves no time to give anything back:\n{log}");

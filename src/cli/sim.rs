@@ -135,13 +135,14 @@ fn text_report(args: &Args, o: &Outcome) -> String {
     s += &format!("angle fit  {} (line fitted to the free surface)\n", deg(o.fit.as_ref().map(|f| f.angle_deg)));
     s += &format!("particles  {} in the box, {} removed (settled fill {:.4} m high)\n", o.n_in_box, o.n_removed, o.settled_height_m);
     s += &format!(
-        "simulated  {:.3} s settle{} + {:.3} s discharge, {} steps, dt {:.4e} s (critical {:.4e} s)\n",
+        "simulated  {:.3} s settle{} + {:.3} s discharge, {} steps, dt {:.4e} s (one contact's critical step {:.4e} s, dense-pile bound {:.4e} s)\n",
         o.settle_sim_s,
         if o.settle_reused { " (reused)" } else { "" },
         o.discharge_sim_s,
         o.steps,
         o.dt_s,
-        o.dt_critical_s
+        o.dt_critical_s,
+        o.dt_stable_s
     );
     s += &format!(
         "wall       {:.2} s (placement {:.2} s, settle {:.2} s, discharge {:.2} s), {:.3e} particle-steps/s\n",

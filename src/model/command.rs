@@ -1140,7 +1140,7 @@ mod tests {
         .map(|(k, v)| (k.to_string(), v))
         .collect();
         derive(&mut nums, DampingRelation::SchwagerPoeschel).unwrap();
-        // Schwager-Poeschel: e = exp(-pi/2) <-> zeta = 1/sqrt 2 (DESIGN.md check value).
+        // Schwager-Poeschel: e = exp(-pi/2) <-> zeta = 1/sqrt 2.
         assert!((nums["pp.damping_ratio"] - 0.5f64.sqrt()).abs() < 1e-12);
         assert_eq!(nums["pw.damping_ratio"], 0.0);
         assert!((nums["pp.mu_s"] - 1.0).abs() < 1e-15);
@@ -1154,8 +1154,16 @@ mod tests {
         let m = 1111.0 * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
         let w0 = (nums["pp.kn"] / (0.5 * m)).sqrt();
         assert!((nums["pp.gamma_n"] / (2.0 * 0.5f64.sqrt() * w0) - 1.0).abs() < 1e-12);
-        // dt = t_c / 20 of the stiffest type: the undamped wall contact, t_c = pi / w0.
-        let t_c_pw = std::f64::consts::PI / (nums["pw.kn"] / m).sqrt();
-        assert!((nums["dt"] - t_c_pw / 20.0).abs() < 1e-18);
+        // dt = min(t_c / 20, the dense-pile bound). Here both contact types share w0 (pw K_n is
+        // twice pp's, on twice the reduced mass), so t_c / 20 = pi / (20 w0) for the undamped wall
+        // contact, while twelve damped pp contacts bound the step by
+        // 2 (sqrt(1 + 12 zeta^2) - sqrt(12) zeta) / (sqrt(12) w0) = 2 (sqrt 7 - sqrt 6) / (sqrt(12) w0),
+        // which is smaller (0.113 / w0 against 0.157 / w0): the dense bound is the step.
+        let w0_pw = (nums["pw.kn"] / m).sqrt();
+        assert!((w0_pw / w0 - 1.0).abs() < 1e-12);
+        let t_c_pw = std::f64::consts::PI / w0_pw;
+        let dense = 2.0 * (7f64.sqrt() - 6f64.sqrt()) / (12f64.sqrt() * w0);
+        assert!(dense < t_c_pw / 20.0);
+        assert!((nums["dt"] / dense - 1.0).abs() < 1e-12, "dt {} against the dense bound {dense}", nums["dt"]);
     }
 }

@@ -65,12 +65,10 @@ fn run(pp: ContactParams, pw: ContactParams, baseline: bool) -> String {
 }
 
 #[test]
+#[cfg_attr(not(uq_host_avx2), ignore = "this CPU has no AVX2: only the baseline copy runs here")]
 fn the_avx2_loops_give_the_baseline_bit_for_bit() {
     isa::force_baseline(false);
-    if !isa::uses_avx2() {
-        eprintln!("SKIPPED: this CPU has no AVX2, so only the baseline copy runs");
-        return;
-    }
+    assert!(isa::uses_avx2(), "the build found AVX2 on this CPU, the engine did not");
     let (pp, pw) = (params(0.809, 35.5, 29.6), params(0.79, 27.2, 16.5));
     let (rpp, rpw) = (pp.with_rolling(0.1, 0.3), pw.with_rolling(0.05, 0.3));
     for (name, pp, pw) in [("no rolling", pp, pw), ("rolling", rpp, rpw)] {

@@ -200,6 +200,8 @@ pub struct Outcome {
     pub settle_particle_steps: u64,
     pub dt_s: f64,
     pub dt_critical_s: f64,
+    /// The largest step stable in any packing (the automatic step's cap) [s].
+    pub dt_stable_s: f64,
     pub placement_wall_s: f64,
     pub settle_wall_s: f64,
     pub discharge_wall_s: f64,
@@ -274,6 +276,7 @@ impl Outcome {
         v.extend(EnergyBalance::outputs(self.energy.as_ref()).into_iter().map(|(n, x)| (n.to_string(), x)));
         // Of `particle_steps`, those of sleeping particles (0 without sleeping).
         v.push(("asleep_particle_steps".to_string(), self.counters.asleep_particle_steps as f64));
+        v.push(("dt_stable_s".to_string(), self.dt_stable_s));
         v
     }
 
@@ -297,6 +300,7 @@ impl Outcome {
             settle_particle_steps: 0,
             dt_s: f64::NAN,
             dt_critical_s: f64::NAN,
+            dt_stable_s: f64::NAN,
             placement_wall_s: 0.0,
             settle_wall_s: 0.0,
             discharge_wall_s: 0.0,
@@ -477,10 +481,11 @@ fn run_stage(
         if let Err(e) = world.step_n(block) {
             // Name the limits with every guard's message: which step was in use against which bound.
             let why = format!(
-                "{e}; dt = {:.3e} s = t_c/{:.3}, single-contact critical step {:.3e} s (dense packings lower it: docs/numerics.md)",
+                "{e}; dt = {:.3e} s = t_c/{:.3}, single-contact critical step {:.3e} s, dense-pile bound {:.3e} s (docs/physics.md)",
                 world.dt(),
                 world.collision_time() / world.dt(),
-                world.dt_critical()
+                world.dt_critical(),
+                world.dt_stable()
             );
             return (Ended::Unstable(why), world.time() - start);
         }
@@ -638,6 +643,7 @@ fn measure(world: &World, s: &SceneConfig, status: Status, message: String, n_re
         particle_steps: world.particle_steps(),
         dt_s: world.dt(),
         dt_critical_s: world.dt_critical(),
+        dt_stable_s: world.dt_stable(),
         max_overlap_ratio: world.peak_overlap_ratio(),
         final_ke_j: if trusted { ke } else { f64::NAN },
         // Reported for unstable runs too: there the residual shows what went wrong.
