@@ -33,10 +33,14 @@ fn tiny_settled(restitution: f64) -> uq::dem::World {
 #[test]
 fn a_settled_pile_is_stable_below_the_single_contact_bound_only() {
     // 40 spheres, ~4 contacts each: the pile's limit lies below the single-contact bound (its
-    // fastest mode is stiffer than one contact), and well above the default t_c/20. The bracket
-    // is 5 % wide. Measured (docs/numerics.md): 0.63 x the single-contact bound at e = 0.809,
-    // 0.50 x at the overdamped e = 0.05.
-    for (e, lo, hi) in [(0.809, 0.45, 0.8), (0.05, 0.3, 0.7)] {
+    // fastest mode is stiffer than one contact), and above the engine's automatic step. A sphere
+    // pressed by k contacts sees k times one contact's stiffness and damping, so the
+    // damped-oscillator limit becomes 2 (sqrt(1 + k zeta^2) - sqrt(k) zeta) / (sqrt(k) w0): for
+    // the lightly damped e = 0.809 about 0.47 of the single-contact bound at k = 4 (measured 0.63:
+    // the estimate is a bound), for the overdamped e = 0.05 (zeta = 1.95) 0.26 at k = 4 and 0.17 at
+    // k = 6 (measured 0.24). The brackets hold those with room for the settled pile's details;
+    // the bisection is 5 % wide.
+    for (e, lo, hi) in [(0.809, 0.45, 0.8), (0.05, 0.15, 0.45)] {
         let w = tiny_settled(e);
         let r = dense::largest_stable_dt(&w, 3000, 0.05);
         let ratio = r.dt_stable / r.dt_single_contact;

@@ -181,7 +181,7 @@ fn a_grid_takes_listed_values_as_its_levels() {
 /// here, not by the user who runs it. The rolling calibration's levels share their placements
 /// (each placement settles once for all levels, and the levels are compared pairwise).
 #[test]
-fn every_shipped_study_plans() {
+fn every_shipped_study_plans_and_every_calibration_file_parses() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
     let mut planned = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
@@ -190,6 +190,11 @@ fn every_shipped_study_plans() {
             continue;
         }
         let text = std::fs::read_to_string(&path).unwrap();
+        // A calibration file (`uq calibrate`) is not a study: it must parse as what it is.
+        if text.parse::<toml::Table>().unwrap().contains_key("calibrate") {
+            uq::calibrate::spec::CalibrationSpec::parse(&text, &path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            continue;
+        }
         let s = Study::parse(&text, &path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let p = Plan::new(&s).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert!(!p.runs.is_empty(), "{}: no runs", path.display());

@@ -269,41 +269,6 @@ fn shipped_example_recommends_and_calibrates_as_its_comments_say() {
     assert_eq!(first, std::fs::read(results.join("summary/levels.parquet")).unwrap());
 }
 
-/// The cost of the per-level analysis alone (convergence and calibration, B = 1000), in-process:
-/// `cargo test --test summary_levels -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn bench_per_level_analysis() {
-    for (levels, replicates) in [(50usize, 200u32), (100, 1000)] {
-        let hs: Vec<String> = (1..=levels).map(|i| format!("{}", i as f64 / levels as f64)).collect();
-        let text = grid(
-            "bench",
-            &format!("[{}]", hs.join(", ")),
-            replicates,
-            "nested",
-            "sigma = 0.1",
-            &format!("[levels]\ncost = \"steps\"\n[levels.convergence]\nreference = {}\ntolerance = 0.05\n[levels.calibration]\ntarget = 40.5\n", hs[0]),
-        );
-        let dir = tmp(&format!("bench-{levels}"));
-        std::fs::write(dir.join("study.toml"), text).unwrap();
-        let results = dir.join("results");
-        uq(&["plan", dir.join("study.toml").to_str().unwrap(), "--out", results.to_str().unwrap()]);
-        uq(&["run", results.to_str().unwrap()]);
-        let r = uq::results::Results::read(&results).unwrap();
-        let sel = uq::summary::selection::Selection::of(&r);
-        let options = uq::summary::Options::default();
-        let (t0, cpu) = (std::time::Instant::now(), uq::cpu_time::Meter::start());
-        let lv = uq::summary::levels::analyse(&r, &sel, None, &options, 7, &mut Vec::new()).unwrap().unwrap();
-        println!(
-            "{levels} levels x {replicates} runs = {} runs: per-level analysis {:.3} s wall, {:.3} s CPU (recommended {:?})",
-            levels * replicates as usize,
-            t0.elapsed().as_secs_f64(),
-            cpu.elapsed_s(),
-            lv.convergence.as_ref().and_then(|c| c.recommended).map(|l| lv.label(l))
-        );
-    }
-}
-
 #[test]
 fn cpu_time_is_reported_per_level_and_can_be_the_cost() {
     // The rows' cpu_s (a run column, not an output) as the cost: each level's figure is the mean

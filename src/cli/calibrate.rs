@@ -5,8 +5,6 @@ use crate::calibrate::{self, Outcome, spec::CalibrationSpec};
 use crate::runner::RunOptions;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -23,15 +21,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let spec = CalibrationSpec::load(&args.file)?;
     let dir = args.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&spec.name));
-    // As `uq run`: the first signal stops claiming and writes what finished, the second leaves.
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
-    ctrlc::set_handler(move || {
-        if flag.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("stopping: finishing part files, giving unfinished runs back (signal again to leave at once)");
-    })?;
+    let cancel = super::run::stop_on_signal()?;
     let mut opts = RunOptions::default();
     if let Some(j) = args.jobs {
         opts.jobs = j.max(1);

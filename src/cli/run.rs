@@ -124,9 +124,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         eprintln!("{}", worker_banner(&dir, opts.jobs));
     }
 
-    // First Ctrl-C or SIGTERM (Slurm's time limit, preemption, scancel): stop claiming, let
-    // running runs stop and give them back, write what is done. Second: leave at once (claims of
-    // this dead pid are taken over by the next run).
+    let cancel = stop_on_signal()?;
+
+    let report = runner::run(&dir, &opts, &cancel)?;
+    Ok(if report.cancelled { ExitCode::from(130) } else { ExitCode::SUCCESS })
+}
+
+/// First Ctrl-C or SIGTERM (Slurm's time limit, preemption, scancel): the flag is raised, so
+/// workers stop claiming, running runs stop and give their claims back and what is done is
+/// written. Second: leave at once (the claims of this dead pid are taken over by the next run).
+pub(crate) fn stop_on_signal() -> anyhow::Result<Arc<AtomicBool>> {
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = cancel.clone();
     ctrlc::set_handler(move || {
@@ -135,7 +142,5 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         eprintln!("stopping: finishing part files, giving unfinished runs back (signal again to leave at once)");
     })?;
-
-    let report = runner::run(&dir, &opts, &cancel)?;
-    Ok(if report.cancelled { ExitCode::from(130) } else { ExitCode::SUCCESS })
+    Ok(cancel)
 }

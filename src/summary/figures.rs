@@ -38,8 +38,8 @@ pub fn figures(results: &Results, summary: &Summary) -> Vec<Figure> {
         out.extend(scatter(results, summary, name, k));
         out.extend(tornados(summary, name));
     }
-    out.extend(super::levels_report::figures(summary));
-    out.extend(super::surrogate_report::figures(summary));
+    out.extend(super::levels::report::figures(summary));
+    out.extend(super::surrogate::report::figures(summary));
     out
 }
 

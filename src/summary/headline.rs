@@ -109,8 +109,8 @@ pub fn headline(s: &Summary) -> Value {
         "sensitivity": sensitivity,
         "sobol": sobol,
         "variance_split": variance,
-        "levels": super::levels_report::headline(s),
-        "surrogate": super::surrogate_report::headline(s),
+        "levels": super::levels::report::headline(s),
+        "surrogate": super::surrogate::report::headline(s),
         "surrogate_requested": s.options.surrogate == super::surrogate::Mode::Always,
         "notes": s.notes,
     })

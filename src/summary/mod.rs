@@ -12,13 +12,11 @@ pub mod distribution;
 pub mod figures;
 pub mod headline;
 pub mod levels;
-pub mod levels_report;
 pub mod output;
 pub mod report;
 pub mod selection;
 pub mod sensitivity;
 pub mod surrogate;
-pub mod surrogate_report;
 pub mod tables;
 pub mod validation;
 

@@ -149,7 +149,7 @@ pub fn document(results: &Results, s: &Summary, figures: &[Figure]) -> Vec<Block
         )));
     }
 
-    doc.extend(super::levels_report::blocks(s));
+    doc.extend(super::levels::report::blocks(s));
     if !s.sensitivity.is_empty() {
         doc.push(Heading(2, "Sensitivity".into()));
         doc.push(Paragraph(format!("Spearman rank correlation, partial rank correlation (PRCC) and standardized regression coefficients (SRC, with the linear fit's R^2), each with a {level} bootstrap interval.")));
@@ -173,7 +173,7 @@ pub fn document(results: &Results, s: &Summary, figures: &[Figure]) -> Vec<Block
             .collect();
         doc.push(Table(strs(&["output", "input", "S1", "S1_conf", "ST", "ST_conf"]), rows));
     }
-    doc.extend(super::surrogate_report::blocks(s));
+    doc.extend(super::surrogate::report::blocks(s));
     if !s.variance_split.is_empty() {
         doc.push(Heading(2, "Variance split: placement against parameters".into()));
         doc.push(Paragraph(if s.variance_split[0].method == "nested" {

@@ -60,10 +60,10 @@ pub fn tables(summary: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
         ("sensitivity.parquet", sensitivity(summary)?),
         ("sobol.parquet", sobol(summary)?),
         ("variance_split.parquet", variance_split(summary)?),
-        ("surrogate.parquet", super::surrogate_report::table(summary)?),
+        ("surrogate.parquet", super::surrogate::report::table(summary)?),
     ]
     .into_iter()
-    .chain(super::levels_report::tables(summary)?)
+    .chain(super::levels::report::tables(summary)?)
     .collect())
 }
 

@@ -2,11 +2,11 @@
 //! empty without a surrogate), its part of `summary.json` (`surrogate`) and its figures (main
 //! effects, leave-one-out parity).
 
-use super::Summary;
-use super::figures::{Figure, slug};
-use super::report::{Block, num, with_interval};
-use super::surrogate::Surrogate;
-use super::tables::Table;
+use crate::summary::Summary;
+use crate::summary::figures::{Figure, slug};
+use crate::summary::report::{Block, num, with_interval};
+use super::Surrogate;
+use crate::summary::tables::Table;
 use crate::plot::bands::{BandGrid, Curve};
 use crate::plot::parity::Parity;
 use anyhow::Result;

@@ -8,6 +8,8 @@
 //! `planned_max`); the indices are taken over each input's planned distribution (its inverse CDF,
 //! then the same scaling), so a truncated normal input is weighted as it was sampled.
 
+pub mod report;
+
 use super::Options;
 use super::selection::Selection;
 use crate::results::Results;
@@ -24,6 +26,15 @@ pub const RUNS_PER_INPUT: usize = 10;
 /// The fewest runs a surrogate is fitted to even on request: below this its noise and length
 /// scales cannot be told apart.
 const MIN_RUNS: usize = 8;
+
+/// The most runs a summary fits a surrogate to unasked: a fit costs `O(n^3)` per likelihood
+/// evaluation (1000 runs of six inputs take about half a minute, docs/statistics.md), and a
+/// design that large has its own estimators (Saltelli's, the regression table).
+pub const MAX_AUTO_RUNS: usize = 1000;
+
+/// The most runs a surrogate is fitted to on request (`--surrogate`): eight times the cost of
+/// [`MAX_AUTO_RUNS`] and a 32 MB covariance matrix.
+pub const MAX_RUNS: usize = 2000;
 
 /// When the summary fits surrogates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -117,6 +128,12 @@ pub fn fit(results: &Results, selection: &Selection, outputs: &[String], inputs:
             .collect();
         let d = inputs.len();
         let needed = if options.surrogate == Mode::Always { MIN_RUNS } else { (RUNS_PER_INPUT * d).max(MIN_RUNS) };
+        let most = if options.surrogate == Mode::Always { MAX_RUNS } else { MAX_AUTO_RUNS };
+        if rows.len() > most {
+            let hint = if options.surrogate == Mode::Always { "" } else { "; `--surrogate` fits one from up to 2000" };
+            notes.push(format!("`{name}`: no surrogate from {} runs (above {most}: a Gaussian process costs n^3{hint})", rows.len()));
+            continue;
+        }
         if rows.len() < needed {
             if options.surrogate == Mode::Always || rows.len() >= MIN_RUNS {
                 notes.push(format!("`{name}`: no surrogate from {} runs for {d} inputs (it needs {needed}; `--surrogate` fits one from {MIN_RUNS})", rows.len()));

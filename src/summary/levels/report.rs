@@ -1,10 +1,10 @@
-//! The per-level analysis ([`super::levels`]) as report blocks, figures, Parquet tables and JSON.
+//! The per-level analysis ([`super`]) as report blocks, figures, Parquet tables and JSON.
 
-use super::figures::{Figure, slug};
-use super::levels::level_value;
-use super::report::{Block, num};
-use super::tables::Table;
-use super::{Estimate, Summary};
+use crate::summary::figures::{Figure, slug};
+use super::level_value;
+use crate::summary::report::{Block, num};
+use crate::summary::tables::Table;
+use crate::summary::{Estimate, Summary};
 use crate::plot::chart::{Marker, Scale};
 use crate::plot::intervals::{Bar, BarSeries, IntervalPlot};
 use anyhow::Result;
@@ -52,7 +52,7 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
     if lv.has_particle_steps {
         header.push("particle-steps/run".into());
     }
-    let other_cost = lv.cost.as_ref().filter(|c| !matches!(c.as_str(), "wall_s" | super::levels::CPU_S));
+    let other_cost = lv.cost.as_ref().filter(|c| !matches!(c.as_str(), "wall_s" | super::CPU_S));
     if let Some(c) = other_cost {
         header.push(format!("`{c}`/run"));
     }
@@ -267,7 +267,7 @@ pub fn figures(s: &Summary) -> Vec<Figure> {
 /// Nothing for a study that does not sweep levels (its folder gets no empty level tables).
 pub fn tables(s: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
     let Some(lv) = s.levels.as_ref() else { return Ok(Vec::new()) };
-    let levels: Vec<&super::levels::Level> = lv.levels.iter().collect();
+    let levels: Vec<&super::Level> = lv.levels.iter().collect();
     let conv = lv.convergence.as_ref();
     let mut t = Table::default()
         .str("output", levels.iter().map(|_| lv.output.clone()))
@@ -317,7 +317,7 @@ pub fn tables(s: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
         .f64("gci_relative", g.iter().map(|g| g.gci_relative))
         .frame()?;
     let curves: Vec<_> = lv.calibration.iter().collect();
-    let result = |c: &super::levels::Curve, f: &dyn Fn(&crate::stats::calibration::Calibration) -> f64| c.result.as_ref().map_or(f64::NAN, f);
+    let result = |c: &super::Curve, f: &dyn Fn(&crate::stats::calibration::Calibration) -> f64| c.result.as_ref().map_or(f64::NAN, f);
     let calibration_table = Table::default()
         .str("input", curves.iter().map(|c| c.input.clone()))
         .str("at", curves.iter().map(|c| c.fixed.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")))
@@ -331,7 +331,7 @@ pub fn tables(s: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
     Ok(vec![("levels.parquet", level_table), ("gci.parquet", gci_table), ("calibration.parquet", calibration_table)])
 }
 
-fn status(c: &super::levels::Curve) -> &'static str {
+fn status(c: &super::Curve) -> &'static str {
     use crate::stats::calibration::Crossing;
     match c.result.as_ref().map(|r| r.crossing) {
         None => "too_few_levels",

@@ -1,181 +1,15 @@
-//! Several results folders side by side (`uq summarize DIR --compare OTHER ...`): the same study
-//! through two engines (uq's repose box against the LAMMPS deck), or the table-2 studies
-//! (placement only, parameters only) beside the source study's own columns.
-//!
-//! Each folder is summarized as `uq summarize` would (its own selection, seeds and validation);
-//! the comparison then adds, for every output the first folder analyses and all folders have:
-//! - the **table-2 layout**: the experiment's and the source study's figures named by the
-//!   folders' `[validation]` tables (each once), then uq's columns, one per folder;
-//! - each folder's **validation** against the experiment;
-//! - for every pair of folders the **two-sample KS test** (`D` and its p-value, exact for
-//!   `m n <= 10^4`), the difference of means (second minus first) with a bootstrap interval
-//!   resampling the two folders independently, and, when the two plans are a **paired design**
-//!   (the same `run_id`s with the same placement seed and the same values of every input both
-//!   have), the run-by-run differences;
-//! - the **variance split** between placement and parameters from a placement-only folder and a
-//!   parameters-at-one-placement folder ([`crate::stats::two_study`]: both estimators, their
-//!   assumptions), beside the nested or crossed split of any folder whose design has one;
-//! - one figure per output: every folder's empirical CDF, with the experiment's assumed CDF.
+//! The comparison as a report: its tables, figures, text blocks and JSON.
 
-use super::distribution::values;
-use super::figures::{Figure, curve, slug};
-use super::output::Section;
-use crate::results::Results;
-use super::report::{Block, num, with_interval};
-use super::selection::Design;
-use super::tables::Table;
-use super::validation::experiment_distribution;
-use super::{Estimate, Options, Summary};
-use crate::error::InputError;
-use crate::plot::cdf::CdfPlot;
-use crate::plot::chart::Series;
-use crate::stats::describe::{bootstrap_describe, describe};
-use crate::stats::two_sample::{KsTest, ks_two_sample};
-use crate::stats::two_study::{TwoStudySplit, mean_difference, two_study_split};
-use anyhow::Result;
-use polars::prelude::DataFrame;
-use serde_json::{Value, json};
-use std::path::{Path, PathBuf};
-
-/// The comparison's bootstrap stream (beside the summary's, `super::DISTRIBUTION_STREAM` ...).
-const COMPARE_STREAM: u64 = 16;
-
-/// One folder of the comparison, summarized.
-pub struct Member {
-    /// The study's name (with the folder when two folders hold one study).
-    pub label: String,
-    pub results: Results,
-    pub summary: Summary,
-}
-
-/// A column of the table-2 layout.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Column {
-    /// `experiment`, `study` (the source study's simulation) or `uq`.
-    pub source: &'static str,
-    /// The figures' reference (`table2.experiment`), or the folder's label for uq's columns.
-    pub reference: String,
-    pub output: String,
-    pub n: Option<u64>,
-    pub min: f64,
-    pub max: f64,
-    pub mean: Estimate,
-    pub sd: Estimate,
-}
-
-/// Run-by-run differences (second folder minus first) of a paired design.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Paired {
-    /// Pairs with an `ok`, finite value in both folders.
-    pub n: usize,
-    pub mean: Estimate,
-    pub sd: Estimate,
-    pub min: f64,
-    pub max: f64,
-}
-
-/// Two folders' distributions of one output compared.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PairTest {
-    /// Indices into [`Comparison::members`], `a < b`.
-    pub a: usize,
-    pub b: usize,
-    pub output: String,
-    pub n_a: usize,
-    pub n_b: usize,
-    pub ks: Option<KsTest>,
-    /// `mean(b) - mean(a)`.
-    pub mean_diff: Estimate,
-    /// When the plans are a paired design.
-    pub paired: Option<Paired>,
-}
-
-/// The variance split of a placement-only folder and a parameters-at-one-placement folder.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Split {
-    pub placement: usize,
-    pub parameters: usize,
-    pub output: String,
-    pub split: TwoStudySplit,
-}
-
-pub struct Comparison {
-    pub members: Vec<Member>,
-    pub outputs: Vec<String>,
-    pub columns: Vec<Column>,
-    pub tests: Vec<PairTest>,
-    pub splits: Vec<Split>,
-    pub options: Options,
-    pub notes: Vec<String>,
-}
+use super::*;
 
 impl Comparison {
-    /// Summarizes each folder of `dirs` (the first is the reference) and compares them.
-    pub fn of(dirs: &[PathBuf], options: &Options) -> Result<Comparison> {
-        if dirs.len() < 2 {
-            return Err(InputError::new("--compare", "needs at least one other results folder").into());
-        }
-        let mut members = Vec::new();
-        for dir in dirs {
-            let (results, summary) = super::summarize(dir, options)?;
-            members.push(Member { label: summary.study.clone(), results, summary });
-        }
-        let shared: Vec<bool> = members.iter().map(|m| members.iter().filter(|o| o.label == m.label).count() > 1).collect();
-        for (m, shared) in members.iter_mut().zip(shared) {
-            if shared {
-                m.label = format!("{} ({})", m.summary.study, m.results.dir.display());
-            }
-        }
-        let outputs: Vec<String> = members[0]
-            .summary
-            .outputs
-            .iter()
-            .filter(|o| members.iter().all(|m| m.results.outputs.contains(o)))
-            .cloned()
-            .collect();
-        if outputs.is_empty() {
-            return Err(InputError::new(
-                "--compare",
-                format!("the folders share none of the outputs of {} ({})", dirs[0].display(), members[0].summary.outputs.join(", ")),
-            )
-            .into());
-        }
-        let mut notes = Vec::new();
-        let seed = crate::stats::derive_seed(members[0].summary.seed, COMPARE_STREAM, 0);
-        let columns = outputs.iter().flat_map(|o| columns(&members, o)).collect();
-        let mut tests = Vec::new();
-        let mut index = 0u64;
-        for a in 0..members.len() {
-            for b in a + 1..members.len() {
-                let pairs = paired_runs(&members[a].results, &members[b].results);
-                if pairs.is_none() {
-                    notes.push(format!("`{}` and `{}` are not a paired design (no shared run_ids with the same inputs and placement seeds): compared as distributions only", members[a].label, members[b].label));
-                }
-                for o in &outputs {
-                    index += 1;
-                    let cfg = options.bootstrap(crate::stats::derive_seed(seed, 1, index));
-                    tests.push(pair_test(&members, a, b, o, pairs.as_deref(), &cfg));
-                }
-            }
-        }
-        let splits = splits(&members, &outputs, options, seed, &mut notes);
-        Ok(Comparison { members, outputs, columns, tests, splits, options: *options, notes })
-    }
-
-    /// The comparison as a report section (headings from `level`), tables, figures and JSON;
-    /// `out` is the folder it is written to alone, if it is (for the report's command line).
-    pub fn section(&self, level: usize, out: Option<&Path>) -> Result<Section> {
-        let figures = self.figures();
-        Ok(Section { key: "comparison".into(), blocks: self.blocks(level, &figures, out), figures, tables: self.tables()?, json: self.json() })
-    }
-
-    fn values(&self, m: usize, output: &str) -> Vec<f64> {
+    pub(super) fn values(&self, m: usize, output: &str) -> Vec<f64> {
         let member = &self.members[m];
         let k = member.results.outputs.iter().position(|o| o == output).expect("compared outputs are every folder's");
         values(&member.results, &member.summary.selection, k)
     }
 
-    fn figures(&self) -> Vec<Figure> {
+    pub(super) fn figures(&self) -> Vec<Figure> {
         let mut out = Vec::new();
         for output in &self.outputs {
             let samples: Vec<(String, Vec<f64>)> =
@@ -209,7 +43,7 @@ impl Comparison {
         out
     }
 
-    fn blocks(&self, level: usize, figures: &[Figure], out: Option<&Path>) -> Vec<Block> {
+    pub(super) fn blocks(&self, level: usize, figures: &[Figure], out: Option<&Path>) -> Vec<Block> {
         use Block::*;
         let pct = format!("{:.0} %", 100.0 * self.options.confidence);
         let mut doc = vec![Heading(level, format!("Comparison of {} results folders", self.members.len()))];
@@ -282,7 +116,7 @@ impl Comparison {
             .collect();
         doc.push(Table(strs(&["output", "folders", "n_a, n_b", "KS D", "p-value", "mean b - a", "paired differences b - a"]), rows));
 
-        let nested: Vec<(&Member, &super::sensitivity::VarianceSplit)> =
+        let nested: Vec<(&Member, &crate::summary::sensitivity::VarianceSplit)> =
             self.members.iter().flat_map(|m| m.summary.variance_split.iter().filter(|v| self.outputs.contains(&v.output)).map(move |v| (m, v))).collect();
         if !self.splits.is_empty() || !nested.is_empty() {
             doc.push(Heading(level + 1, "Variance split: placement against parameters".into()));
@@ -323,7 +157,7 @@ impl Comparison {
         doc
     }
 
-    fn tables(&self) -> Result<Vec<(String, DataFrame)>> {
+    pub(super) fn tables(&self) -> Result<Vec<(String, DataFrame)>> {
         let c = &self.columns;
         let layout = Table::default()
             .str("source", c.iter().map(|c| c.source.to_string()))
@@ -358,7 +192,7 @@ impl Comparison {
             .frame()?;
         let mut validation: Option<DataFrame> = None;
         for m in &self.members {
-            let mut df = super::tables::validation(&m.summary)?;
+            let mut df = crate::summary::tables::validation(&m.summary)?;
             let folder = polars::prelude::Column::new("folder".into(), vec![m.label.clone(); df.height()]);
             df.insert_column(0, folder)?;
             validation = Some(match validation {
@@ -375,7 +209,7 @@ impl Comparison {
     }
 
     /// One row per estimator: the two-folder splits (both readings), then each folder's own.
-    fn variance_table(&self) -> Result<DataFrame> {
+    pub(super) fn variance_table(&self) -> Result<DataFrame> {
         struct R {
             output: String,
             method: String,
@@ -409,7 +243,7 @@ impl Comparison {
             .frame()
     }
 
-    fn json(&self) -> Value {
+    pub(super) fn json(&self) -> Value {
         let est = |e: &Estimate| json!({ "value": e.value, "lo": e.lo, "hi": e.hi });
         let folders: Vec<Value> = self
             .members
@@ -448,135 +282,5 @@ impl Comparison {
             })
             .collect();
         json!({ "folders": folders, "outputs": self.outputs, "table2": columns, "tests": tests, "variance_split": splits, "notes": self.notes })
-    }
-}
-
-fn strs(v: &[&str]) -> Vec<String> {
-    v.iter().map(|s| s.to_string()).collect()
-}
-
-/// The table-2 columns of `output`: the figures the folders' `[validation]` tables name (each
-/// reference once, the experiment first), then uq's column of every folder.
-fn columns(members: &[Member], output: &str) -> Vec<Column> {
-    let point = |v: f64| Estimate { value: v, lo: f64::NAN, hi: f64::NAN };
-    let figure = |source: &'static str, f: &super::spec::Figures| Column {
-        source,
-        reference: f.source.clone(),
-        output: output.to_string(),
-        n: f.n,
-        min: f.min.unwrap_or(f64::NAN),
-        max: f.max.unwrap_or(f64::NAN),
-        mean: point(f.mean),
-        sd: point(f.sd),
-    };
-    let validations: Vec<_> = members.iter().filter_map(|m| m.summary.validation.as_ref().filter(|v| v.output == output)).collect();
-    let mut out: Vec<Column> = Vec::new();
-    let mut add = |c: Column| {
-        // Figures named by one reference are the same figures (the references are built in).
-        if !out.iter().any(|o| o.source == c.source && o.reference == c.reference) {
-            out.push(c);
-        }
-    };
-    for v in &validations {
-        add(figure("experiment", &v.experiment));
-    }
-    for v in &validations {
-        if let Some(s) = &v.study_simulation {
-            add(figure("study", s));
-        }
-    }
-    for m in members {
-        if let Some(d) = m.summary.distribution.iter().find(|d| d.output == output) {
-            out.push(Column { source: "uq", reference: m.label.clone(), output: output.to_string(), n: Some(d.n as u64), min: d.min, max: d.max, mean: d.mean, sd: d.sd });
-        }
-    }
-    out
-}
-
-/// The runs two plans share as a paired design, as (plan index in `a`, in `b`): every `run_id`
-/// in both has the same placement seed and the same value of every input both plans have (at
-/// least one). `None` when the plans differ at some shared `run_id` or share fewer than two.
-pub fn paired_runs(a: &Results, b: &Results) -> Option<Vec<(usize, usize)>> {
-    let shared: Vec<(usize, usize)> =
-        a.inputs.iter().enumerate().filter_map(|(i, n)| b.inputs.iter().position(|m| m == n).map(|j| (i, j))).collect();
-    if shared.is_empty() {
-        return None;
-    }
-    let mut pairs = Vec::new();
-    for (ia, ra) in a.plan.iter().enumerate() {
-        let Ok(ib) = b.plan.binary_search_by_key(&ra.run_id, |r| r.run_id) else { continue };
-        let rb = &b.plan[ib];
-        let same = ra.seeds.placement == rb.seeds.placement && shared.iter().all(|&(i, j)| ra.values[i].to_bits() == rb.values[j].to_bits());
-        if !same {
-            return None;
-        }
-        pairs.push((ia, ib));
-    }
-    (pairs.len() >= 2).then_some(pairs)
-}
-
-fn pair_test(members: &[Member], a: usize, b: usize, output: &str, pairs: Option<&[(usize, usize)]>, cfg: &crate::stats::Bootstrap) -> PairTest {
-    let value = |m: &Member| {
-        let k = m.results.outputs.iter().position(|o| o == output).expect("compared outputs are every folder's");
-        (values(&m.results, &m.summary.selection, k), k)
-    };
-    let ((xa, ka), (xb, kb)) = (value(&members[a]), value(&members[b]));
-    let paired = pairs.and_then(|pairs| {
-        let ok_value = |m: &Member, i: usize, k: usize| {
-            m.results.finished.get(&m.results.plan[i].run_id).filter(|r| r.ok()).map(|r| r.outputs[k]).filter(|v| v.is_finite())
-        };
-        let d: Vec<f64> = pairs
-            .iter()
-            .filter_map(|&(ia, ib)| Some(ok_value(&members[b], ib, kb)? - ok_value(&members[a], ia, ka)?))
-            .collect();
-        if d.len() < 2 {
-            return None;
-        }
-        let ci = bootstrap_describe(&d, &[], &crate::stats::Bootstrap { seed: cfg.seed ^ 1, ..*cfg });
-        let s = describe(&d);
-        Some(Paired { n: d.len(), mean: ci.mean, sd: ci.sd, min: s.min, max: s.max })
-    });
-    PairTest { a, b, output: output.to_string(), n_a: xa.len(), n_b: xb.len(), ks: ks_two_sample(&xa, &xb), mean_diff: mean_difference(&xa, &xb, cfg), paired }
-}
-
-/// Whether a folder's design varies its inputs from one initial placement.
-fn one_placement_parameters(m: &Member) -> bool {
-    let mut seeds: Vec<u64> = m.results.plan.iter().map(|r| r.seeds.placement).collect();
-    seeds.sort_unstable();
-    seeds.dedup();
-    m.summary.selection.design == Design::Sample && seeds.len() == 1 && !m.summary.varied_inputs.is_empty()
-}
-
-fn splits(members: &[Member], outputs: &[String], options: &Options, seed: u64, notes: &mut Vec<String>) -> Vec<Split> {
-    let placement: Vec<usize> = (0..members.len()).filter(|&i| members[i].summary.selection.design == Design::Placement).collect();
-    let parameters: Vec<usize> = (0..members.len()).filter(|&i| one_placement_parameters(&members[i])).collect();
-    let mut out = Vec::new();
-    for &p in &placement {
-        for &q in &parameters {
-            for (k, output) in outputs.iter().enumerate() {
-                let value = |m: &Member| {
-                    let j = m.results.outputs.iter().position(|o| o == output).expect("shared");
-                    values(&m.results, &m.summary.selection, j)
-                };
-                let cfg = options.bootstrap(crate::stats::derive_seed(seed, 2, (p * members.len() + q) as u64 * 1000 + k as u64));
-                let split = two_study_split(&value(&members[p]), &value(&members[q]), &cfg);
-                if split.truncated {
-                    notes.push(format!("`{output}`: the parameter folder varies less than the placement folder, so the re-randomised parameter variance is set to 0"));
-                }
-                out.push(Split { placement: p, parameters: q, output: output.clone(), split });
-            }
-        }
-    }
-    out
-}
-
-/// Refuses `out` when it holds anything but a previous summary (it is replaced whole).
-pub fn check_out(out: &Path) -> Result<(), InputError> {
-    let Ok(mut entries) = std::fs::read_dir(out) else { return Ok(()) };
-    let empty = entries.next().is_none();
-    if empty || (out.join("summary.json").is_file() && !out.join("study.toml").exists()) {
-        Ok(())
-    } else {
-        Err(InputError::new("--out", "exists and is not a summary folder (it is replaced whole): choose a new folder").in_file(out))
     }
 }
