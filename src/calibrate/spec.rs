@@ -273,7 +273,8 @@ fn prior(t: &toml::Table, field: &str, name: &str) -> Result<Prior, InputError> 
             return Err(InputError::new(format!("{field}.{k}"), format!("{x} is outside the physical range of {name}, {range}")));
         }
     }
-    if !(hi > lo) {
+    // NaN bounds fail too.
+    if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
         return Err(InputError::new(format!("{field}.high"), format!("{hi} must be above low = {lo}")));
     }
     let p = match kind {

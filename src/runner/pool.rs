@@ -321,8 +321,8 @@ impl<'a> Pool<'a> {
         if self.cancel.load(Ordering::Relaxed) && output.status == Status::Timeout {
             return None; // stopped by Ctrl-C, not by itself: redone next time
         }
-        if let Some(limit) = self.opts.run_timeout {
-            if wall > limit && output.status == Status::Ok {
+        if let Some(limit) = self.opts.run_timeout
+            && wall > limit && output.status == Status::Ok {
                 output.status = Status::Timeout;
                 output.message = format!(
                     "took {:.3} s, beyond --run-timeout {:.3} s (the model did not stop itself)",
@@ -330,7 +330,6 @@ impl<'a> Pool<'a> {
                     limit.as_secs_f64()
                 );
             }
-        }
         Some(Finished { run: run.clone(), output, wall_s: wall.as_secs_f64(), cpu_s, attempt, started: start })
     }
 

@@ -141,11 +141,10 @@ fn parse(value: &toml::Value) -> Result<LevelsSpec, InputError> {
                 Some(v) => return Err(InputError::new(format!("{field}.spacing"), format!("{v} is not allowed: use \"value\" (h = x) or \"inverse\" (h = 1/x)"))),
             };
             let tolerance = c.get("tolerance").map(|v| number(v, &format!("{field}.tolerance"))).transpose()?;
-            if let Some(tol) = tolerance {
-                if !(tol > 0.0 && tol.is_finite()) {
+            if let Some(tol) = tolerance
+                && !(tol > 0.0 && tol.is_finite()) {
                     return Err(InputError::new(format!("{field}.tolerance"), format!("{tol} is outside the allowed range (0, inf)")));
                 }
-            }
             Ok(ConvergenceSpec { reference, refine: name(c.get("refine"), &format!("{field}.refine"))?, spacing, tolerance })
         })
         .transpose()?;

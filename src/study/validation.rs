@@ -274,11 +274,10 @@ fn figure_table(t: &toml::Table, field: &str, source: &str) -> Result<Figures, I
         Some(v) => return Err(InputError::new(format!("{field}.n"), format!("{v} is not allowed: an integer >= 2"))),
     };
     let (min, max) = (get("min")?, get("max")?);
-    if let (Some(lo), Some(hi)) = (min, max) {
-        if !(lo <= mean && mean <= hi) {
+    if let (Some(lo), Some(hi)) = (min, max)
+        && !(lo <= mean && mean <= hi) {
             return Err(InputError::new(field, format!("min {lo} <= mean {mean} <= max {hi} does not hold")));
         }
-    }
     Ok(Figures { source: source.to_string(), n, min, max, mean, sd })
 }
 

@@ -375,7 +375,7 @@ impl World {
                 self.rebuild(None);
             }
             if let Some(s) = self.config.sleep
-                && self.counters.steps % s.check_steps == 0
+                && self.counters.steps.is_multiple_of(s.check_steps)
             {
                 let c = sleep::check(&mut self.particles, &self.nl, &self.walls, &s, dt, &mut self.moving);
                 self.asleep = c.asleep;
@@ -399,7 +399,7 @@ impl World {
                 }
                 self.particles.velocity[i] += j * self.particles.inv_mass[i];
             }
-            let fuse = k + 1 < n && (self.counters.steps + 1) % self.config.guards.energy_check_interval != 0;
+            let fuse = k + 1 < n && !(self.counters.steps + 1).is_multiple_of(self.config.guards.energy_check_interval);
             let next = if fuse {
                 let (kinetic, max_d2, momentum) = integrator::close_and_open(&mut self.particles, g, dt, &self.nl.reference, sleeping);
                 self.kinetic = kinetic;
@@ -687,7 +687,7 @@ impl World {
                 self.overlap_ratio, g.max_overlap_ratio, self.timing.dt, self.timing.dt_critical
             )));
         }
-        if self.counters.steps % g.energy_check_interval == 0 {
+        if self.counters.steps.is_multiple_of(g.energy_check_interval) {
             let e = self.mechanical_energy();
             check_energy(e, &self.ledger, &mut self.baseline, g.energy_tolerance).map_err(|m| self.unstable(m))?;
         }

@@ -208,11 +208,10 @@ impl CommandModel {
                 return Err(err("primary", format!("{p} is not an output; expected one of {}", join_keys(&raw.outputs))));
             }
         }
-        if let Some(t) = raw.timeout_s {
-            if !(t > 0.0 && t.is_finite()) {
+        if let Some(t) = raw.timeout_s
+            && !(t > 0.0 && t.is_finite()) {
                 return Err(err("timeout_s", format!("{t} is outside the allowed range (0, inf) s")));
             }
-        }
         if raw.max_run_mb.is_nan() || raw.max_run_mb <= 0.0 {
             return Err(err("max_run_mb", format!("{} is outside the allowed range (0, inf) MB", raw.max_run_mb)));
         }

@@ -196,7 +196,7 @@ fn input_marginals(results: &Results, inputs: &[String]) -> Result<Vec<InputLaw>
         .map(|name| {
             let note = results.manifest.input(name).ok_or_else(|| format!("the manifest has no note of input {name}"))?;
             let range = (note.planned_min, note.planned_max);
-            if !(range.1 > range.0) {
+            if range.1.partial_cmp(&range.0) != Some(std::cmp::Ordering::Greater) {
                 return Err(format!("input {name} has an empty planned range"));
             }
             let marginal = Marginal::new(&format!("inputs.{name}"), &note.dist, &PhysicalRange::of(name)).map_err(|e| e.to_string())?;

@@ -29,7 +29,7 @@ pub struct Points {
 impl Points {
     /// Wraps row-major `data`; its length must be a multiple of `dim`.
     pub fn new(dim: usize, data: Vec<f64>) -> Self {
-        assert!(dim == 0 && data.is_empty() || dim > 0 && data.len() % dim == 0, "ragged points");
+        assert!(dim == 0 && data.is_empty() || dim > 0 && data.len().is_multiple_of(dim), "ragged points");
         Points { dim, data }
     }
     /// The number of points.

@@ -116,7 +116,7 @@ impl super::model::Gp {
     /// each costs `O(m (n + features))`, against `O(m^3)` for the exact `sample_posterior`.
     pub fn sample_paths(&self, x: &[f64], count: usize, features: usize, seed: u64) -> Vec<Vec<f64>> {
         let d = self.dim();
-        assert!(x.len() % d == 0, "x has {} values, not a multiple of d = {d}", x.len());
+        assert!(x.len().is_multiple_of(d), "x has {} values, not a multiple of d = {d}", x.len());
         let mut r = super::random::rng(seed);
         let real = Realisations::draw(&self.f, self.data.kernel, &self.data.x, d, count, features, &mut r);
         let values = real.at(&self.f, self.data.kernel, self.data.mean, x);

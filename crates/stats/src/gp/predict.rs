@@ -54,7 +54,7 @@ impl Factor {
 
 impl Gp {
     fn check(&self, x: &[f64]) {
-        assert!(x.len() % self.dim() == 0, "x has {} values, not a multiple of d = {}", x.len(), self.dim());
+        assert!(x.len().is_multiple_of(self.dim()), "x has {} values, not a multiple of d = {}", x.len(), self.dim());
     }
 
     /// The latent mean and standard deviation at the row-major points `x` (`d` columns, unit

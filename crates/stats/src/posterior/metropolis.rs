@@ -424,7 +424,7 @@ fn run_chain<F: Fn(&[f64]) -> f64>(
             if accept {
                 accepted += 1;
             }
-            if (t - joint) % o.thin == 0 {
+            if (t - joint).is_multiple_of(o.thin) {
                 kept.extend_from_slice(&x);
             }
         }
