@@ -1,8 +1,8 @@
 //! Small multiples of curves with bands: one panel per input, sharing the y axis (the main
 //! effects `E[y | x_i]` of a surrogate, with their pointwise intervals).
 
-use super::chart::{Axis, MARGIN_LEFT, Panel, Scale, colour};
-use super::svg::{Anchor, Style, Svg};
+use super::chart::{Axis, Scale, SmallMultiples, colour};
+use super::svg::Style;
 
 /// One panel's curve: `x`, the curve `y` and its band `[lo, hi]` at each `x`.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,18 +20,9 @@ pub struct BandGrid<'a> {
     pub panels: Vec<Curve>,
 }
 
-const COLUMNS: usize = 3;
-const PANEL_W: f64 = 300.0;
-const PANEL_H: f64 = 230.0;
-const TITLE_H: f64 = 16.0;
-
 impl BandGrid<'_> {
     pub fn render(&self) -> String {
-        let cols = COLUMNS.min(self.panels.len()).max(1);
-        let rows = self.panels.len().div_ceil(cols).max(1);
-        let width = PANEL_W * cols as f64;
-        let mut page = Svg::new(width, PANEL_H * rows as f64 + TITLE_H);
-        page.text(width / 2.0, 20.0, self.title, 14.0, Anchor::Middle, 0.0);
+        let mut grid = SmallMultiples::new(self.title, self.panels.len());
         // One y axis for every panel: the inputs' effects are read against each other.
         let all = self.panels.iter().flat_map(|c| c.lo.iter().chain(&c.hi).chain(&c.y).copied());
         let y_axis = Axis::fit(all, Scale::Linear, self.y_label);
@@ -39,15 +30,13 @@ impl BandGrid<'_> {
         let line = Style { stroke: colour(0), stroke_width: 1.8, ..Style::default() };
         for (k, c) in self.panels.iter().enumerate() {
             let x = Axis::fit(c.x.iter().copied(), Scale::Linear, &c.label);
-            let (col, row) = ((k % cols) as f64, (k / cols) as f64);
-            let panel = Panel::in_box(PANEL_W * col, TITLE_H + PANEL_H * row, PANEL_W, PANEL_H, MARGIN_LEFT, x, y_axis.clone());
-            panel.draw_axes(&mut page);
+            let panel = grid.panel(k, x, y_axis.clone());
             let pts: Vec<(f64, f64, f64)> = c.x.iter().zip(&c.lo).zip(&c.hi).map(|((&x, &lo), &hi)| (x, lo, hi)).collect();
-            panel.band(&mut page, &pts, band);
+            panel.band(&mut grid.page, &pts, band);
             let mean: Vec<(f64, f64)> = c.x.iter().copied().zip(c.y.iter().copied()).collect();
-            panel.line(&mut page, &mean, line);
+            panel.line(&mut grid.page, &mean, line);
         }
-        page.finish()
+        grid.finish()
     }
 }
 

@@ -273,6 +273,41 @@ impl Panel {
     }
 }
 
+/// A page of small multiples: `n` panels of one size in rows of at most three, under a title,
+/// all read against one y axis.
+pub struct SmallMultiples {
+    pub page: Svg,
+    cols: usize,
+}
+
+const GRID_COLUMNS: usize = 3;
+const GRID_PANEL_W: f64 = 300.0;
+const GRID_PANEL_H: f64 = 230.0;
+const GRID_TITLE_H: f64 = 16.0;
+
+impl SmallMultiples {
+    pub fn new(title: &str, n: usize) -> SmallMultiples {
+        let cols = GRID_COLUMNS.min(n).max(1);
+        let rows = n.div_ceil(cols).max(1);
+        let width = GRID_PANEL_W * cols as f64;
+        let mut page = Svg::new(width, GRID_PANEL_H * rows as f64 + GRID_TITLE_H);
+        page.text(width / 2.0, 20.0, title, 14.0, Anchor::Middle, 0.0);
+        SmallMultiples { page, cols }
+    }
+
+    /// Panel `k` (row-major) with its axes drawn.
+    pub fn panel(&mut self, k: usize, x: Axis, y: Axis) -> Panel {
+        let (col, row) = ((k % self.cols) as f64, (k / self.cols) as f64);
+        let panel = Panel::in_box(GRID_PANEL_W * col, GRID_TITLE_H + GRID_PANEL_H * row, GRID_PANEL_W, GRID_PANEL_H, MARGIN_LEFT, x, y);
+        panel.draw_axes(&mut self.page);
+        panel
+    }
+
+    pub fn finish(self) -> String {
+        self.page.finish()
+    }
+}
+
 const GRID: Style<'static> = Style { stroke: "#dddddd", stroke_width: 1.0, fill: "none", opacity: 1.0, dash: None };
 
 /// How a legend entry is drawn.

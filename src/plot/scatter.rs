@@ -1,7 +1,7 @@
 //! Small multiples: each input against one output, one panel per input, sharing the y axis.
 
-use super::chart::{colour, Axis, Panel, Scale, MARGIN_LEFT};
-use super::svg::{Anchor, Style, Svg};
+use super::chart::{Axis, Scale, SmallMultiples, colour};
+use super::svg::Style;
 
 pub struct ScatterGrid<'a> {
     pub title: &'a str,
@@ -11,23 +11,13 @@ pub struct ScatterGrid<'a> {
     pub y: &'a [f64],
 }
 
-/// Panels per row of the grid.
-const COLUMNS: usize = 3;
-const PANEL_W: f64 = 300.0;
-const PANEL_H: f64 = 230.0;
-const TITLE_H: f64 = 16.0;
-
 /// At most this many points per panel: a figure of 10^5 dots says no more than one of 4000
 /// and weighs megabytes. The thinning takes every k-th point, so it is deterministic.
 pub const MAX_POINTS: usize = 4000;
 
 impl ScatterGrid<'_> {
     pub fn render(&self) -> String {
-        let cols = COLUMNS.min(self.panels.len()).max(1);
-        let rows = self.panels.len().div_ceil(cols).max(1);
-        let width = PANEL_W * cols as f64;
-        let mut page = Svg::new(width, PANEL_H * rows as f64 + TITLE_H);
-        page.text(width / 2.0, 20.0, self.title, 14.0, Anchor::Middle, 0.0);
+        let mut grid = SmallMultiples::new(self.title, self.panels.len());
         let step = self.y.len().div_ceil(MAX_POINTS).max(1);
         let y_axis = Axis::fit(self.y.iter().copied().step_by(step), Scale::Linear, self.y_label);
         let r = if self.y.len() / step > 500 { 1.2 } else { 2.2 };
@@ -35,12 +25,10 @@ impl ScatterGrid<'_> {
         for (k, (name, xs)) in self.panels.iter().enumerate() {
             let pts: Vec<(f64, f64)> = xs.iter().copied().zip(self.y.iter().copied()).step_by(step).collect();
             let x = Axis::fit(pts.iter().map(|p| p.0), Scale::Linear, name);
-            let (col, row) = ((k % cols) as f64, (k / cols) as f64);
-            let panel = Panel::in_box(PANEL_W * col, TITLE_H + PANEL_H * row, PANEL_W, PANEL_H, MARGIN_LEFT, x, y_axis.clone());
-            panel.draw_axes(&mut page);
-            panel.dots(&mut page, &pts, r, dot);
+            let panel = grid.panel(k, x, y_axis.clone());
+            panel.dots(&mut grid.page, &pts, r, dot);
         }
-        page.finish()
+        grid.finish()
     }
 }
 
