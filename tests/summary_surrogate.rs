@@ -22,6 +22,13 @@ x3 = { dist = "uniform", low = 0.0, high = 1.0 }
 b1 = 2.0
 b3 = 0.5
 noise_sd = 0.3
+
+# reference values for the surrogate to reach: 3.0 on 2 x1 + x2 + 0.5 x3 >= 3 (a corner of the
+# cube: 1/48 of its volume, x1 >= 0.75, x2 >= 0.5, any x3), 4.0 nowhere (the maximum is 3.5)
+[validation]
+output = "y"
+experiment = { mean = 3.0, sd = 0.1, n = 10 }
+simulation = { mean = 4.0, sd = 0.1, n = 10 }
 "#;
 
 #[test]
@@ -56,6 +63,29 @@ fn a_noisy_linear_model_gives_its_noise_and_indices_and_predicts() {
     let share = 0.09 / (5.25 / 12.0 + 0.09);
     assert!(s["noise_share_lo"].as_f64().unwrap() <= share && share <= s["noise_share_hi"].as_f64().unwrap(), "{s}");
     assert!(s["q2_loo"].as_f64().unwrap() > 0.75, "{s}");
+    // Reaching the references. The maximum 3.5 at (1, 1, 1) is a corner, where the fit leans on
+    // the runs nearest it (about 0.1 of error at noise 0.3): 0.15 on the value, and its interval
+    // must hold it.
+    let (three, four) = (&s["reach"][0], &s["reach"][1]);
+    assert_eq!((three["target"].as_f64(), four["target"].as_f64()), (Some(3.0), Some(4.0)), "{s}");
+    let max = three["max"].as_f64().unwrap();
+    assert!((max - 3.5).abs() < 0.15 && three["max_lo"].as_f64().unwrap() <= 3.5 && 3.5 <= three["max_hi"].as_f64().unwrap(), "{three}");
+    for x in ["x1", "x2", "x3"] {
+        assert!(three["max_at"][x].as_f64().unwrap() > 0.9, "the maximum's corner: {three}");
+    }
+    assert!(three["p_somewhere"].as_f64().unwrap() > 0.99, "{three}");
+    // the share 1/48 of 4096 candidates (85 of them, binomial sd 0.0022) with the fit's error
+    // of the plane near the corner (~0.05, a shift of ~0.1 in the sum): within 0.01
+    let share = three["share"].as_f64().unwrap();
+    assert!((share - 1.0 / 48.0).abs() < 0.01, "{three}");
+    // the region lies inside the exact one, x1 >= 0.75, x2 >= 0.5 (less the fit's ~0.05 of
+    // shift), and reaches the corner. Its lower edges sit well inside the exact ones: an edge
+    // is reached only at the opposite corner of the others, where few candidates fall.
+    for (x, edge) in [("x1", 0.75), ("x2", 0.5), ("x3", 0.0)] {
+        let (lo, hi) = (three["region"][x][0].as_f64().unwrap(), three["region"][x][1].as_f64().unwrap());
+        assert!(lo >= edge - 0.05 && lo < hi && hi > 0.95, "{x}: {three}");
+    }
+    assert!(four["p_somewhere"].as_f64().unwrap() < 0.01 && four["region"].is_null(), "{four}");
     for f in ["surrogate.parquet", "surrogate-y.json", "figures/surrogate_main_effects_y.svg", "figures/surrogate_loo_y.svg"] {
         assert!(root.join("results/lin/summary").join(f).is_file(), "{f}");
     }

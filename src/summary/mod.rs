@@ -129,7 +129,7 @@ pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
     let sobol = sensitivity::sobol(&est, &mut notes);
     let variance_split = sensitivity::variance_split(&est, &mut notes);
     let levels = levels::analyse(&results, &selection, spec.as_ref(), options, seed, &mut notes)?;
-    let surrogate = surrogate::fit(&results, &selection, &outputs, &varied_inputs, options, seed, &mut notes);
+    let surrogate = surrogate::fit(&results, &selection, &outputs, &varied_inputs, spec.as_ref(), options, seed, &mut notes);
     let summary = Summary {
         study: results.name().to_string(),
         selection,

@@ -1,8 +1,9 @@
 //! The surrogate section of a summary: for each analysed output, a Gaussian-process emulator with
 //! a noise term ([`crate::stats::gp`]) fitted to the output's ok runs, its leave-one-out check,
 //! the Sobol indices of its mean function with intervals that carry the emulator's own
-//! uncertainty, the noise share (the part of the output's variance no input explains), and the
-//! main effects `E[y | x_i]`.
+//! uncertainty, the noise share (the part of the output's variance no input explains), the
+//! main effects `E[y | x_i]`, and, for the validated output, whether and where it reaches the
+//! experiment's and the study's mean (`gp::reach`).
 //!
 //! Inputs are scaled to the unit cube by their planned ranges (the manifest's `planned_min` and
 //! `planned_max`); the indices are taken over each input's planned distribution (its inverse CDF,
@@ -13,7 +14,8 @@ pub mod report;
 use super::Options;
 use super::selection::Selection;
 use crate::results::Results;
-use crate::stats::gp::{self, FitOptions, Gp, GpData, Kernel, Loo, MainEffect, MainEffectOptions, SobolGp, SobolOptions};
+use crate::stats::gp::{self, FitOptions, Gp, GpData, Kernel, Loo, MainEffect, MainEffectOptions, Reach, ReachOptions, SobolGp, SobolOptions};
+use crate::study::validation::ValidationSpec;
 use crate::stats::{Estimate, derive_seed};
 use crate::study::inputs::PhysicalRange;
 use crate::study::sampling::Marginal;
@@ -60,6 +62,9 @@ pub struct Surrogate {
     pub loo: Loo,
     pub sobol: SobolGp,
     pub main_effects: Vec<MainEffect>,
+    /// For the validated output: each reference value (what it is, e.g. `experiment
+    /// (table2.experiment)`) and whether and where the emulator reaches it.
+    pub reach: Vec<(String, Reach)>,
 }
 
 impl Surrogate {
@@ -67,10 +72,15 @@ impl Surrogate {
         kernel_name(self.gp.data().kernel)
     }
 
+    /// Unit-cube coordinate `u` of input `i` in the input's own units.
+    pub fn unscale(&self, i: usize, u: f64) -> f64 {
+        let (lo, hi) = self.model.ranges[i];
+        lo + u * (hi - lo)
+    }
+
     /// A main effect's grid in the input's own units.
     pub fn grid(&self, i: usize) -> Vec<f64> {
-        let (lo, hi) = self.model.ranges[i];
-        self.main_effects[i].x.iter().map(|u| lo + u * (hi - lo)).collect()
+        self.main_effects[i].x.iter().map(|&u| self.unscale(i, u)).collect()
     }
 }
 
@@ -106,7 +116,27 @@ impl Saved {
 
 /// Fits the surrogate of every analysed output the runs allow; what it skips, and why, goes to
 /// `notes`.
-pub fn fit(results: &Results, selection: &Selection, outputs: &[String], inputs: &[String], options: &Options, seed: u64, notes: &mut Vec<String>) -> Vec<Surrogate> {
+/// The reference values the validated output's emulator is asked to reach: the experiment's mean
+/// and the study's own simulation mean.
+fn targets(spec: &ValidationSpec) -> Vec<(String, f64)> {
+    let mut out = vec![(format!("experiment ({})", spec.experiment.source), spec.experiment.mean)];
+    if let Some(sim) = &spec.simulation {
+        out.push((format!("study simulation ({})", sim.source), sim.mean));
+    }
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn fit(
+    results: &Results,
+    selection: &Selection,
+    outputs: &[String],
+    inputs: &[String],
+    spec: Option<&ValidationSpec>,
+    options: &Options,
+    seed: u64,
+    notes: &mut Vec<String>,
+) -> Vec<Surrogate> {
     if options.surrogate == Mode::Never || inputs.is_empty() {
         return Vec::new();
     }
@@ -160,6 +190,15 @@ pub fn fit(results: &Results, selection: &Selection, outputs: &[String], inputs:
         let laws: Vec<gp::Marginal> = scaled.iter().map(|f| f.as_ref() as gp::Marginal).collect();
         let sobol = gp::sobol(&gp, &laws, &SobolOptions { level: options.confidence, seed: derive_seed(seed, 1, 0), ..SobolOptions::default() });
         let main_effects = gp::main_effects(&gp, &laws, &MainEffectOptions { level: options.confidence, seed: derive_seed(seed, 2, 0), ..MainEffectOptions::default() });
+        let reach = match spec.filter(|v| &v.output == name) {
+            Some(v) => {
+                let targets = targets(v);
+                let values: Vec<f64> = targets.iter().map(|t| t.1).collect();
+                let found = gp::reach(&gp, &laws, &values, &ReachOptions { level: options.confidence, seed: derive_seed(seed, 3, 0), ..ReachOptions::default() });
+                targets.into_iter().map(|t| t.0).zip(found).collect()
+            }
+            None => Vec::new(),
+        };
         let (lo, hi) = gp.noise_sd_interval(options.confidence);
         let noise_sd = Estimate { value: gp.noise_sd(), lo, hi };
         let loo = gp.loo();
@@ -171,7 +210,7 @@ pub fn fit(results: &Results, selection: &Selection, outputs: &[String], inputs:
             run_ids: rows.iter().map(|&i| results.plan[i].run_id).collect(),
             gp: gp.data().clone(),
         };
-        out.push(Surrogate { output: name.clone(), model, gp, y, noise_sd, loo, sobol, main_effects });
+        out.push(Surrogate { output: name.clone(), model, gp, y, noise_sd, loo, sobol, main_effects, reach });
     }
     out
 }

@@ -66,8 +66,54 @@ pub fn blocks(summary: &Summary) -> Vec<Block> {
             })
             .collect();
         blocks.push(Block::Table(header, rows));
+        blocks.extend(reach_blocks(s, &level));
     }
     blocks
+}
+
+/// The inputs at a unit-cube point, `name = value` in their own units.
+fn at_point(s: &Surrogate, x: &[f64]) -> String {
+    s.model.inputs.iter().enumerate().map(|(i, n)| format!("`{n}` = {}", num(s.unscale(i, x[i])))).collect::<Vec<_>>().join(", ")
+}
+
+fn reach_blocks(s: &Surrogate, level: &str) -> Vec<Block> {
+    if s.reach.is_empty() {
+        return Vec::new();
+    }
+    let rows = s
+        .reach
+        .iter()
+        .map(|(what, r)| {
+            let region = match &r.region {
+                Some(ranges) => ranges
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (lo, hi))| format!("`{}` {} to {}", s.model.inputs[i], num(s.unscale(i, *lo)), num(s.unscale(i, *hi))))
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                None => "nowhere".into(),
+            };
+            vec![
+                what.clone(),
+                num(r.target),
+                with_interval(&r.max),
+                at_point(s, &r.best_x),
+                num(r.p_somewhere),
+                format!("{:.3} [{:.3}, {:.3}]", r.share.value, r.share.lo, r.share.hi),
+                region,
+            ]
+        })
+        .collect();
+    vec![
+        Block::Paragraph(format!(
+            "Whether `f`, the mean of `{}` over what the inputs do not fix, reaches each reference value anywhere in the inputs' planned ranges (docs/statistics.md, \"Reaching a target\"): the largest value of `f` with the {level} interval of the maximum over posterior realisations and where the emulator's mean is largest; the probability that `f` reaches the value somewhere; the share of the inputs' distribution where it does; and the inputs' ranges where the emulator's mean reaches it.",
+            s.output
+        )),
+        Block::Table(
+            ["reference", "value", "largest f", "at", "P(reached somewhere)", "share of the inputs", "where the mean reaches it"].map(String::from).to_vec(),
+            rows,
+        ),
+    ]
 }
 
 /// Each surrogate's main effects and leave-one-out parity.
@@ -132,6 +178,23 @@ pub fn headline(summary: &Summary) -> Value {
                         json!({"input": n, "S1": a.value, "S1_lo": a.lo, "S1_hi": a.hi, "ST": b.value, "ST_lo": b.lo, "ST_hi": b.hi})
                     })
                     .collect();
+                let reach: Vec<Value> = s
+                    .reach
+                    .iter()
+                    .map(|(what, r)| {
+                        let best: serde_json::Map<String, Value> = s.model.inputs.iter().enumerate().map(|(i, n)| (n.clone(), json!(s.unscale(i, r.best_x[i])))).collect();
+                        let region = r.region.as_ref().map(|ranges| {
+                            ranges.iter().enumerate().map(|(i, (lo, hi))| (s.model.inputs[i].clone(), json!([s.unscale(i, *lo), s.unscale(i, *hi)]))).collect::<serde_json::Map<String, Value>>()
+                        });
+                        json!({
+                            "reference": what, "target": r.target,
+                            "max": r.max.value, "max_lo": r.max.lo, "max_hi": r.max.hi, "max_at": best,
+                            "p_somewhere": r.p_somewhere,
+                            "share": r.share.value, "share_lo": r.share.lo, "share_hi": r.share.hi,
+                            "region": region,
+                        })
+                    })
+                    .collect();
                 json!({
                     "output": s.output,
                     "n_train": s.gp.n(),
@@ -143,6 +206,7 @@ pub fn headline(summary: &Summary) -> Value {
                     "coverage_95_loo": s.loo.coverage_95,
                     "noise_share": s.sobol.noise_share.value, "noise_share_lo": s.sobol.noise_share.lo, "noise_share_hi": s.sobol.noise_share.hi,
                     "sobol": sobol,
+                    "reach": reach,
                 })
             })
             .collect(),

@@ -18,6 +18,7 @@
 //! | `refit.rs` | parametric-bootstrap refits |
 //! | `sobol.rs` | `S1`, `ST`, variance and noise share with intervals |
 //! | `main_effects.rs` | `E[f | x_i]` curves with bands |
+//! | `reach.rs` | whether and where `f` reaches a target value: its maximum, the share and the region that reach it |
 //! | `random.rs` | the surrogate's random streams and its normal draws |
 //!
 //! Everything is a function of slices and seeds: no files, no threads, no global state. The same
@@ -45,6 +46,7 @@ pub mod optim;
 pub mod pathwise;
 pub mod predict;
 pub mod random;
+pub mod reach;
 pub mod refit;
 pub mod sobol;
 
@@ -55,4 +57,5 @@ pub use loo::Loo;
 pub use main_effects::{MainEffect, MainEffectOptions, main_effects};
 pub use model::{Gp, GpData, GpError, Hyperparameters, Mean};
 pub use predict::{Posterior, Prediction};
+pub use reach::{Reach, ReachOptions, reach};
 pub use sobol::{IntervalRule, Marginal, SobolGp, SobolOptions, sobol};

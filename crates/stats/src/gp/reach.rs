@@ -1,0 +1,156 @@
+//! Whether, and where, the surrogate's latent function reaches a target value over the inputs'
+//! laws: the question "can any setting of these inputs give the measured value?" asked of the
+//! emulator instead of answered by eye from a scatter plot.
+//!
+//! Candidates are drawn from the inputs' laws (so a share of candidates is a share of the input
+//! distribution; for uniform inputs, of the box's volume). On them:
+//! - the **largest value**: the posterior mean's maximum over the candidates, refined by a
+//!   compass search on the mean, with the interval of the maximum over posterior realisations
+//!   (each realisation's own maximum over the candidates). The realisations' maxima carry the
+//!   surrogate's uncertainty where it is largest, which a pointwise interval at the mean's
+//!   argmax would not: the argmax of a noisy fit is where the fit is most likely too high.
+//! - `p_somewhere`: the share of realisations whose maximum reaches the target, the posterior
+//!   probability (given the fitted hyperparameters) that some candidate reaches it;
+//! - `share`: the share of the inputs' law where the latent function reaches the target: its
+//!   posterior expectation (the average over the candidates of `P(f(x) >= target)`), with the
+//!   interval of the realisations' shares, each on a bootstrap resample of the candidates so the
+//!   candidates' Monte Carlo error is in it;
+//! - `region`: each input's range over the candidates where the posterior mean reaches the
+//!   target (where a point's posterior median does), the settings it takes.
+//!
+//! A candidate set is finite, so a realisation's maximum is a slight underestimate of its
+//! supremum; with thousands of candidates over a few inputs and length scales of a fraction of
+//! the range, the gap is far below the surrogate's own uncertainty.
+
+use crate::bootstrap::{Estimate, percentile_interval};
+use super::model::Gp;
+use super::pathwise::Realisations;
+use super::random::{below, derive, rng, stream, uniform_open};
+use crate::normal;
+use super::sobol::Marginal;
+
+/// How to search for a target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReachOptions {
+    /// Candidate points drawn from the inputs' laws. Default 4096.
+    pub candidates: usize,
+    /// Posterior realisations behind the intervals and `p_somewhere`. Default 200.
+    pub realisations: usize,
+    /// Random Fourier frequencies of the realisations' prior draws. Default 300.
+    pub features: usize,
+    /// Coverage of the intervals. Default 0.95.
+    pub level: f64,
+    /// Seed of every draw.
+    pub seed: u64,
+}
+
+impl Default for ReachOptions {
+    fn default() -> Self {
+        ReachOptions { candidates: 4096, realisations: 200, features: 300, level: 0.95, seed: 0 }
+    }
+}
+
+/// What the surrogate says of one target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reach {
+    pub target: f64,
+    /// Unit-cube point of the largest posterior mean found.
+    pub best_x: Vec<f64>,
+    /// The largest value of the latent function: the posterior mean at `best_x`, with the
+    /// interval of the realisations' maxima.
+    pub max: Estimate,
+    /// Share of realisations whose maximum reaches the target.
+    pub p_somewhere: f64,
+    /// Share of the inputs' law where the latent function reaches the target: the posterior
+    /// expectation, with the interval of the realisations' shares.
+    pub share: Estimate,
+    /// Per input, the unit-cube range of the candidates where the posterior mean reaches the
+    /// target; `None` where it reaches it nowhere.
+    pub region: Option<Vec<(f64, f64)>>,
+}
+
+/// Compass-search steps: the first is a tenth of the cube, each failure halves it, down to this.
+const SMALLEST_STEP: f64 = 1e-4;
+
+/// Each target's reach (module doc), in units of `y`; one candidate set and one set of
+/// realisations serve all targets.
+pub fn reach(gp: &Gp, marginals: &[Marginal], targets: &[f64], opts: &ReachOptions) -> Vec<Reach> {
+    let d = gp.dim();
+    assert_eq!(marginals.len(), d, "one marginal per input");
+    assert!(opts.candidates > 0 && opts.realisations > 0, "reach needs candidates and realisations");
+    let mut r = rng(derive(opts.seed, stream::DESIGN, 0));
+    let x: Vec<f64> = (0..opts.candidates).flat_map(|_| marginals.iter().map(|f| f(uniform_open(&mut r))).collect::<Vec<_>>()).collect();
+    let mean = gp.predict_mean(&x);
+    let first = (0..mean.len()).max_by(|&a, &b| mean[a].total_cmp(&mean[b])).expect("candidates");
+    let (best_x, best) = climb(gp, x[first * d..(first + 1) * d].to_vec(), mean[first]);
+
+    let (kernel, basis) = (gp.data.kernel, gp.data.mean);
+    let (ym, ys) = (gp.data.y_mean, gp.data.y_sd);
+    let mut r = rng(derive(opts.seed, stream::REALISATION, 0));
+    let real = Realisations::draw(&gp.f, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut r);
+    // the refined best point is a candidate of the maxima too, so the mean's maximum and the
+    // realisations' are taken over the same points
+    let mut points = x.clone();
+    points.extend_from_slice(&best_x);
+    let all = real.at(&gp.f, kernel, basis, &points);
+    let maxima: Vec<f64> = all.column_iter().map(|c| ym + ys * c.iter().copied().fold(f64::NEG_INFINITY, f64::max)).collect();
+    let paths = all.rows(0, mean.len());
+
+    // each realisation's share is taken on a bootstrap resample of the candidates, so the
+    // candidates' own Monte Carlo error is in the share's interval too
+    let mut r = rng(derive(opts.seed, stream::RESAMPLE, 0));
+    let m = mean.len();
+    let resamples: Vec<Vec<usize>> = (0..opts.realisations).map(|_| (0..m).map(|_| below(&mut r, m as u64) as usize).collect()).collect();
+    let sd = gp.predict(&x).sd;
+    targets
+        .iter()
+        .map(|&target| {
+            let ci = percentile_interval(&mut maxima.clone(), opts.level);
+            let max = Estimate { value: best, lo: ci.lo, hi: ci.hi };
+            let p_somewhere = maxima.iter().filter(|&&v| v >= target).count() as f64 / maxima.len() as f64;
+            let mut shares: Vec<f64> = paths
+                .column_iter()
+                .zip(&resamples)
+                .map(|(c, idx)| idx.iter().filter(|&&k| ym + ys * c[k] >= target).count() as f64 / m as f64)
+                .collect();
+            let ci = percentile_interval(&mut shares, opts.level);
+            let expected = (0..m).map(|k| if sd[k] > 0.0 { normal::cdf((mean[k] - target) / sd[k]) } else { f64::from(u8::from(mean[k] >= target)) }).sum::<f64>() / m as f64;
+            let share = Estimate { value: expected, lo: ci.lo, hi: ci.hi };
+            let inside: Vec<usize> = (0..m).filter(|&k| mean[k] >= target).collect();
+            let region = (!inside.is_empty()).then(|| {
+                (0..d)
+                    .map(|i| {
+                        let v = inside.iter().map(|&k| x[k * d + i]);
+                        (v.clone().fold(f64::INFINITY, f64::min), v.fold(f64::NEG_INFINITY, f64::max))
+                    })
+                    .collect()
+            });
+            Reach { target, best_x: best_x.clone(), max, p_somewhere, share, region }
+        })
+        .collect()
+}
+
+/// Compass search for a larger posterior mean from `x` (value `value`), inside the unit cube.
+fn climb(gp: &Gp, mut x: Vec<f64>, mut value: f64) -> (Vec<f64>, f64) {
+    let d = x.len();
+    let mut step = 0.1;
+    while step >= SMALLEST_STEP {
+        let trials: Vec<f64> = (0..2 * d)
+            .flat_map(|k| {
+                let mut p = x.clone();
+                let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+                p[k / 2] = (p[k / 2] + sign * step).clamp(0.0, 1.0);
+                p
+            })
+            .collect();
+        let m = gp.predict_mean(&trials);
+        let k = (0..m.len()).max_by(|&a, &b| m[a].total_cmp(&m[b])).expect("2d trials");
+        if m[k] > value {
+            value = m[k];
+            x.copy_from_slice(&trials[k * d..(k + 1) * d]);
+        } else {
+            step *= 0.5;
+        }
+    }
+    (x, value)
+}
