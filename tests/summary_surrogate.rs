@@ -59,6 +59,11 @@ fn a_noisy_linear_model_gives_its_noise_and_indices_and_predicts() {
             assert!(r[&format!("{k}_lo")].as_f64().unwrap() <= *e && *e <= r[&format!("{k}_hi")].as_f64().unwrap(), "{r}");
         }
     }
+    // The plane's variance over the cube, 5.25 / 12 = 0.4375: the fit's coefficients are known
+    // to ~3 % (b1 to 0.06 of 2), so 10 %, and the interval must hold it.
+    let var = 5.25 / 12.0;
+    let v = s["variance"].as_f64().unwrap();
+    assert!((v - var).abs() < 0.1 * var && s["variance_lo"].as_f64().unwrap() <= var && var <= s["variance_hi"].as_f64().unwrap(), "{s}");
     // The noise is 0.09 of a total variance of 5.25 / 12 + 0.09: share 0.17.
     let share = 0.09 / (5.25 / 12.0 + 0.09);
     assert!(s["noise_share_lo"].as_f64().unwrap() <= share && share <= s["noise_share_hi"].as_f64().unwrap(), "{s}");

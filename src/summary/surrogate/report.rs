@@ -35,11 +35,12 @@ pub fn blocks(summary: &Summary) -> Vec<Block> {
         let hp = s.gp.hyperparameters();
         blocks.push(Block::Heading(3, format!("`{}`", s.output)));
         blocks.push(Block::Paragraph(format!(
-            "{} runs, kernel {}; signal sd {}, noise sd {}, noise share {}; Q² (LOO) {}, LOO coverage of the 95 % interval {}.",
+            "{} runs, kernel {}; signal sd {}, noise sd {}, variance of `f` over the inputs {}, noise share {}; Q² (LOO) {}, LOO coverage of the 95 % interval {}.",
             s.gp.n(),
             s.kernel_name(),
             num(hp.signal_sd),
             with_interval(&s.noise_sd),
+            with_interval(&s.sobol.variance),
             with_interval(&s.sobol.noise_share),
             num(s.loo.q2),
             num(s.loo.coverage_95)
@@ -204,6 +205,7 @@ pub fn headline(summary: &Summary) -> Value {
                     "noise_sd": s.noise_sd.value, "noise_sd_lo": s.noise_sd.lo, "noise_sd_hi": s.noise_sd.hi,
                     "q2_loo": s.loo.q2,
                     "coverage_95_loo": s.loo.coverage_95,
+                    "variance": s.sobol.variance.value, "variance_lo": s.sobol.variance.lo, "variance_hi": s.sobol.variance.hi,
                     "noise_share": s.sobol.noise_share.value, "noise_share_lo": s.sobol.noise_share.lo, "noise_share_hi": s.sobol.noise_share.hi,
                     "sobol": sobol,
                     "reach": reach,
