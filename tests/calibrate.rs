@@ -125,6 +125,8 @@ fn bad_calibration_files_are_refused_before_any_run() {
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("output = \"y\"", "output = \"z\""), "target.output", "not an output"),
         (linear(r#"{ prior = "uniform", low = 1.0, high = 0.5 }"#, ""), "calibrate.x1.high", "must be above"),
         (linear(r#"{ prior = "normal", low = 0.0, high = 1.0 }"#, ""), "calibrate.x1.prior", "not a prior"),
+        // x1 calibrated and x2 drawn: the first round's emulator needs 2 x 2 + 4 = 8 runs
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("runs_per_round = 50", "runs_per_round = 7"), "rounds.runs_per_round", "[8, inf) for 2 varied inputs"),
     ];
     for (k, (text, field, piece)) in cases.iter().enumerate() {
         let name = format!("bad{k}.toml");

@@ -69,7 +69,7 @@ impl Emulator {
                 runs.push((folder.clone(), p.run_id));
             }
         }
-        if y.len() < 2 * columns.len() + 4 {
+        if y.len() < min_runs(columns.len()) {
             anyhow::bail!("{} ok runs are too few for a surrogate of {} inputs", y.len(), columns.len());
         }
         let ranges: Vec<(f64, f64)> = columns
@@ -121,4 +121,10 @@ impl Emulator {
 
 fn scale(v: f64, lo: f64, hi: f64) -> f64 {
     if hi > lo { (v - lo) / (hi - lo) } else { 0.5 }
+}
+
+/// The fewest ok runs the emulator is fitted to, for `d` inputs (calibrated and nuisance): a
+/// length scale per input, the signal and the noise, with a few runs to spare.
+pub fn min_runs(d: usize) -> usize {
+    2 * d + 4
 }

@@ -204,6 +204,19 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
         tolerance,
         predictive_runs: positive_integer(&r, "predictive_runs", "rounds.predictive_runs", Some(30))?,
     };
+    let d = calibrated.len() + drawn_leaves(&inputs);
+    if rounds.runs_per_round < super::emulator::min_runs(d) {
+        return Err(InputError::new(
+            "rounds.runs_per_round",
+            format!(
+                "{} is outside the allowed range [{}, inf) for {d} varied inputs ({} calibrated, {} nuisance): the first round's emulator needs 2 x {d} + 4 runs",
+                rounds.runs_per_round,
+                super::emulator::min_runs(d),
+                calibrated.len(),
+                d - calibrated.len()
+            ),
+        ));
+    }
     Ok(CalibrationSpec {
         path: path.to_path_buf(),
         source: source.to_string(),
@@ -217,6 +230,17 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
         target: Target { output, experiment, sd },
         rounds,
     })
+}
+
+/// The inputs of `[inputs]` a design draws (a `dist` other than `same_as`, which copies another).
+fn drawn_leaves(t: &toml::Table) -> usize {
+    t.values()
+        .filter_map(|v| v.as_table())
+        .map(|t| match t.get("dist") {
+            Some(d) => usize::from(d.as_str() != Some("same_as")),
+            None => drawn_leaves(t),
+        })
+        .sum()
 }
 
 /// The value at a dotted name in a nested table.
