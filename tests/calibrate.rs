@@ -82,6 +82,45 @@ fn two_inputs_identified_only_as_a_sum_show_the_ridge() {
 }
 
 #[test]
+fn replicated_placements_give_pairs_that_differ_only_by_placement_and_the_noise() {
+    // x1 calibrated, x2..x8 nuisance, y = 4 x1 + x2 + ... + x8 + N(0, 0.5^2): 8 inputs and 20
+    // runs a round, 10 points with 2 placements each.
+    let root = scratch("calibrate-replicates");
+    let nuisance: String = (3..=8).map(|i| format!("x{i} = {{ dist = \"uniform\", low = 0.0, high = 1.0 }}\n")).collect();
+    let text = linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, &nuisance)
+        .replace("b1 = 2.0", "b1 = 4.0")
+        .replace("noise_sd = 0.1", "noise_sd = 0.5")
+        .replace("mean = 3.5", "mean = 6.3")
+        .replace("max_rounds = 3\nruns_per_round = 50", "max_rounds = 2\nruns_per_round = 20\nreplicates = 2");
+    write(&root, "rep.toml", &text);
+    uq_ok(&root, &["calibrate", "rep.toml", "--out", "out", "--jobs", "2"]);
+    for round in ["round-0", "round-1"] {
+        let r = uq::results::Results::read(&root.join("out").join(round)).unwrap();
+        assert_eq!(r.plan.len(), 20, "{round}");
+        for pair in r.plan.chunks(2) {
+            assert_eq!(pair[0].sample, pair[1].sample, "{round}: a point's two runs are adjacent");
+            assert_eq!(pair[0].values, pair[1].values, "{round}: the same inputs, nuisance included");
+            assert_ne!(pair[0].seeds.placement, pair[1].seeds.placement, "{round}: their own placements");
+        }
+        let points: std::collections::BTreeSet<u64> = r.plan.iter().map(|p| p.sample).collect();
+        assert_eq!(points.len(), 10, "{round}");
+    }
+    let predictive = uq::results::Results::read(&root.join("out/predictive")).unwrap();
+    assert_eq!(predictive.plan.len(), 10, "the check is of single runs at fresh draws");
+    let c = calibration(&root.join("out"));
+    // The noise from 40 runs, 20 of them pairs: a noise sd from 20 pairs alone has a relative
+    // standard error of 1 / sqrt(2 x 20) = 16 %: within 30 %, about two of them.
+    let noise = c["surrogate"]["noise_sd"].as_f64().unwrap();
+    assert!((noise / 0.5 - 1.0).abs() < 0.3, "noise sd {noise}");
+    // 6.3 = 4 x1 + 3.5 at x1 = 0.7, the experiment's standard error 0.2 / 4 = 0.05 in x1: the
+    // posterior within three of those, its sd within 30 % (the emulator's own uncertainty
+    // widens it a little).
+    let x = &c["inputs"][0];
+    let (mean, sd) = (x["post_mean"].as_f64().unwrap(), x["post_sd"].as_f64().unwrap());
+    assert!((mean - 0.7).abs() < 0.15 && (sd / 0.05 - 1.0).abs() < 0.3, "posterior {mean} (sd {sd})");
+}
+
+#[test]
 fn a_prior_that_excludes_the_truth_piles_at_its_bound_and_says_so() {
     let root = scratch("calibrate-bound");
     write(&root, "bound.toml", &linear(r#"{ prior = "uniform", low = 0.0, high = 0.5 }"#, ""));
@@ -127,6 +166,7 @@ fn bad_calibration_files_are_refused_before_any_run() {
         (linear(r#"{ prior = "normal", low = 0.0, high = 1.0 }"#, ""), "calibrate.x1.prior", "not a prior"),
         // x1 calibrated and x2 drawn: the first round's emulator needs 2 x 2 + 4 = 8 runs
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("runs_per_round = 50", "runs_per_round = 7"), "rounds.runs_per_round", "[8, inf) for 2 varied inputs"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("runs_per_round = 50", "runs_per_round = 50\nreplicates = 3"), "rounds.replicates", "does not divide"),
     ];
     for (k, (text, field, piece)) in cases.iter().enumerate() {
         let name = format!("bad{k}.toml");

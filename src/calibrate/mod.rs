@@ -87,7 +87,7 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
         let round = Round::Design(k);
         let points = match &last {
             None => None,
-            Some((_, post)) => Some(next_round_design(&priors, &post.samples, spec.rounds.runs_per_round, derive_seed(spec.seed, stream::DESIGN, k as u64))?),
+            Some((_, post)) => Some(next_round_design(&priors, &post.samples, spec.rounds.runs_per_round / spec.rounds.replicates, derive_seed(spec.seed, stream::DESIGN, k as u64))?),
         };
         let folder = round.folder();
         if !run_round(spec, dir, round, points.as_deref(), run, cancel, log)? {

@@ -48,10 +48,15 @@ pub fn study_text(spec: &CalibrationSpec, round: Round, points: Option<&[Vec<f64
     if let Some(p) = &spec.friction_policy {
         doc.insert("dynamic_exceeds_static".into(), p.clone().into());
     }
-    let n = points.map_or(spec.rounds.runs_per_round, |p| p.len());
+    let n = points.map_or(spec.rounds.runs_per_round / spec.rounds.replicates, |p| p.len());
+    // the predictive check's runs are each a fresh posterior draw: no replicates there
+    let replicates = if round == Round::Predictive { 1 } else { spec.rounds.replicates };
     let mut design = toml::Table::new();
     design.insert("kind".into(), "lhs".into());
     design.insert("n".into(), toml::Value::Integer(n as i64));
+    if replicates > 1 {
+        design.insert("replicates".into(), toml::Value::Integer(replicates as i64));
+    }
     design.insert("placement".into(), "nested".into());
     doc.insert("design".into(), design.into());
     let mut inputs = spec.inputs.clone();

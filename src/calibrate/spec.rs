@@ -22,6 +22,8 @@
 //! [rounds]
 //! max_rounds = 4                    # rounds of runs before the predictive check
 //! runs_per_round = 30
+//! replicates = 2                    # placements per point of a round: pairs of runs that differ
+//!                                   # only by their placement let the emulator tell noise from signal
 //! tolerance = 0.05                  # converged when no posterior mean or sd moves more than this
 //!                                   # fraction of its prior's width between rounds
 //! predictive_runs = 30              # the final check: real runs at posterior draws
@@ -54,6 +56,8 @@ pub struct Target {
 pub struct Rounds {
     pub max_rounds: usize,
     pub runs_per_round: usize,
+    /// Placements per point of a design round (`runs_per_round` is a multiple of it).
+    pub replicates: usize,
     pub tolerance: f64,
     pub predictive_runs: usize,
 }
@@ -77,7 +81,7 @@ pub struct CalibrationSpec {
 
 const TOP_KEYS: [&str; 10] = ["name", "model", "scene", "seed", "dynamic_exceeds_static", "calibrate", "inputs", "target", "rounds", "claim_chunk"];
 const TARGET_KEYS: [&str; 3] = ["output", "experiment", "sd"];
-const ROUND_KEYS: [&str; 4] = ["max_rounds", "runs_per_round", "tolerance", "predictive_runs"];
+const ROUND_KEYS: [&str; 5] = ["max_rounds", "runs_per_round", "replicates", "tolerance", "predictive_runs"];
 
 impl CalibrationSpec {
     pub fn load(path: &Path) -> Result<CalibrationSpec, InputError> {
@@ -201,9 +205,16 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
     let rounds = Rounds {
         max_rounds: positive_integer(&r, "max_rounds", "rounds.max_rounds", Some(4))?,
         runs_per_round: positive_integer(&r, "runs_per_round", "rounds.runs_per_round", Some(30))?,
+        replicates: positive_integer(&r, "replicates", "rounds.replicates", Some(1))?,
         tolerance,
         predictive_runs: positive_integer(&r, "predictive_runs", "rounds.predictive_runs", Some(30))?,
     };
+    if !rounds.runs_per_round.is_multiple_of(rounds.replicates) {
+        return Err(InputError::new(
+            "rounds.replicates",
+            format!("{} does not divide runs_per_round = {}: each point of a round has the same number of placements", rounds.replicates, rounds.runs_per_round),
+        ));
+    }
     let d = calibrated.len() + drawn_leaves(&inputs);
     if rounds.runs_per_round < super::emulator::min_runs(d) {
         return Err(InputError::new(
