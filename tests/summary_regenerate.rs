@@ -87,7 +87,7 @@ fn assert_same_numbers(a: &Path, b: &Path) {
 /// apparatus width sweep, the default scene's time-step sweep.
 #[test]
 fn the_committed_summaries_are_regenerated_from_their_rows() {
-    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "discharge-chaos-quick", "rolling-lipfree", "rolling-calibration", "numerics-dt-reduced", "numerics-stiffness-reduced", "numerics-rest-reduced", "table2/placement-sleep", "numerics-sleep-reduced", "apparatus/width", "numerics-dt"] {
+    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "discharge-chaos-quick", "rolling-lipfree", "rolling-calibration", "numerics-dt-reduced", "numerics-stiffness-reduced", "numerics-rest-reduced", "table2/placement-sleep", "numerics-sleep-reduced", "apparatus/width", "numerics-dt", "numerics-stiffness"] {
         regenerates(folder);
     }
 }

@@ -45,6 +45,11 @@ pub fn blocks(summary: &Summary) -> Vec<Block> {
             num(s.loo.q2),
             num(s.loo.coverage_95)
         )));
+        if s.sobol.noise_share.lo > 0.99 {
+            blocks.push(Block::Paragraph(
+                "The inputs explain none of this output's variance that the runs can resolve (noise share above 0.99): its indices are shares of a variance that is not there and say nothing of the inputs.".into(),
+            ));
+        }
         let saltelli: Vec<_> = summary.sobol.iter().filter(|r| r.output == s.output).collect();
         let mut header = vec!["input".to_string(), "length scale".into(), "S1".into(), "ST".into()];
         if !saltelli.is_empty() {

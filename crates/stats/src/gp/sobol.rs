@@ -251,11 +251,14 @@ pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
         }
     };
     // Indices and shares are fractions: an interval end outside [0, 1] is cut there, which
-    // keeps every true value it held (their coverage) and drops only what cannot be.
-    let fraction = |e: Estimate| Estimate { value: e.value, lo: e.lo.max(0.0), hi: e.hi.min(1.0) };
+    // keeps every true value it held (their coverage) and drops only what cannot be; a point
+    // the Monte Carlo error put outside (S1 = 1.016 for a single input) is cut too, so it stays
+    // inside its interval. A variance is cut at 0 alike.
+    let fraction = |e: Estimate| Estimate { value: e.value.clamp(0.0, 1.0), lo: e.lo.max(0.0), hi: e.hi.min(1.0) };
     let s1 = (0..d).map(|i| fraction(estimate(point.s1[i], &mut rep_s1[i]))).collect();
     let st = (0..d).map(|i| fraction(estimate(point.st[i], &mut rep_st[i]))).collect();
     let variance = estimate(point.variance * y_var, &mut rep_v);
+    let variance = Estimate { value: variance.value.max(0.0), lo: variance.lo.max(0.0), hi: variance.hi.max(0.0) };
     let noise_share = fraction(estimate(gp.f.sn2 / (gp.f.sn2 + point.variance), &mut rep_share));
     SobolGp { s1, st, variance, noise_share, replicates }
 }
