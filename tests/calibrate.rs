@@ -66,7 +66,8 @@ fn two_inputs_identified_only_as_a_sum_show_the_ridge() {
     let root = scratch("calibrate-ridge");
     let text = linear(r#"{ prior = "uniform", low = 0.0, high = 2.0 }"#, "")
         .replace("[inputs]\nx2 = { dist = \"uniform\", low = 0.0, high = 1.0 }\nb1 = 2.0", "x2 = { prior = \"uniform\", low = 0.0, high = 2.0 }\n[inputs]")
-        .replace("mean = 3.5", "mean = 2.0");
+        .replace("mean = 3.5", "mean = 2.0")
+        + "[condition]\nx2 = 0.5\n";
     write(&root, "ridge.toml", &text);
     uq_ok(&root, &["calibrate", "ridge.toml", "--out", "out", "--jobs", "2"]);
     let c = calibration(&root.join("out"));
@@ -79,6 +80,17 @@ fn two_inputs_identified_only_as_a_sum_show_the_ridge() {
         let sd = c["inputs"][i]["post_sd"].as_f64().unwrap();
         assert!(sd > 0.3, "input {i}: sd {sd}: a ridge, not a point");
     }
+    // Held at x2 = 0.5, x1 is N(1.5, 0.2) cut to the prior's [0, 2], 2.5 sd above the mean:
+    // mean 1.5 - 0.2 phi(2.5) / Phi(2.5) = 1.4965, sd 0.2 sqrt(1 - 2.5 x 0.0176 - 0.0176^2) =
+    // 0.1955. Within 5 %, as the closed-form posterior above.
+    let k = &c["conditional"];
+    assert_eq!(k["given"]["x2"].as_f64(), Some(0.5), "{k}");
+    let x = &k["inputs"][0];
+    assert_eq!(x["name"], "x1");
+    let (mean, sd) = (x["post_mean"].as_f64().unwrap(), x["post_sd"].as_f64().unwrap());
+    assert!((mean / 1.4965 - 1.0).abs() < 0.05 && (sd / 0.1955 - 1.0).abs() < 0.05, "given x2 = 0.5: {mean} (sd {sd})");
+    let report = std::fs::read_to_string(root.join("out/report.md")).unwrap();
+    assert!(report.contains("## Given `x2` = 0.5"), "{report}");
 }
 
 #[test]
@@ -167,6 +179,9 @@ fn bad_calibration_files_are_refused_before_any_run() {
         // x1 calibrated and x2 drawn: the first round's emulator needs 2 x 2 + 4 = 8 runs
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("runs_per_round = 50", "runs_per_round = 7"), "rounds.runs_per_round", "[8, inf) for 2 varied inputs"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("runs_per_round = 50", "runs_per_round = 50\nreplicates = 3"), "rounds.replicates", "does not divide"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx1 = 1.5\n", "condition.x1", "outside the allowed range [0, 1]"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx2 = 0.5\n", "condition.x2", "not a calibrated input"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx1 = 0.5\n", "condition", "leave at least one free"),
     ];
     for (k, (text, field, piece)) in cases.iter().enumerate() {
         let name = format!("bad{k}.toml");

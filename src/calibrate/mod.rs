@@ -53,6 +53,15 @@ pub struct RoundPosterior {
     pub shifts: Option<Vec<(f64, f64)>>,
 }
 
+/// The posterior of the free calibrated inputs with the others held (`[condition]`).
+pub struct Conditional {
+    /// The held inputs and their values.
+    pub given: Vec<(String, f64)>,
+    /// The free inputs, in the calibrated inputs' order.
+    pub free: Vec<String>,
+    pub summary: Summary,
+}
+
 /// What a finished calibration holds.
 pub struct Calibration {
     pub spec: CalibrationSpec,
@@ -61,6 +70,7 @@ pub struct Calibration {
     pub converged: bool,
     pub emulator: Emulator,
     pub posterior: Posterior,
+    pub conditional: Option<Conditional>,
     pub predictive: PathBuf,
 }
 
@@ -120,26 +130,56 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
     }
     let predictive = dir.join(Round::Predictive.folder());
     crate::summary::summarize_to_folder(&predictive, &crate::summary::Options::default())?;
-    let c = Calibration { spec: spec.clone(), dir: dir.to_path_buf(), rounds: history, converged, emulator, posterior, predictive };
+    let conditional = conditional(spec, &emulator, derive_seed(spec.seed, stream::SAMPLER, u64::MAX))?;
+    let c = Calibration { spec: spec.clone(), dir: dir.to_path_buf(), rounds: history, converged, emulator, posterior, conditional, predictive };
     report::write(&c)?;
     Ok(Outcome::Done(Box::new(c)))
 }
 
-/// The posterior of the calibrated inputs on the emulator.
-fn posterior(spec: &CalibrationSpec, emulator: &Emulator, seed: u64) -> Result<Posterior> {
+/// The log-likelihood of the calibrated inputs `theta` (in the calibrated inputs' order) on the
+/// emulator.
+fn log_likelihood<'a>(spec: &CalibrationSpec, emulator: &'a Emulator) -> impl Fn(&[f64]) -> f64 + 'a {
     let e = &spec.target.experiment;
     let n = e.n.expect("checked when parsed") as usize;
     let mean_target = MeanTarget { mean: e.mean, se: e.sd / (n as f64).sqrt() };
     let sd_target = spec.target.sd.then_some(SdTarget { sd: e.sd, trials: n });
-    let ll = |theta: &[f64]| {
+    move |theta: &[f64]| {
         let at = emulator.at(theta);
         let mut ll = mean_log_likelihood(&mean_target, at.mean, at.mean_sd);
         if let Some(t) = &sd_target {
             ll += sd_log_likelihood(t, at.spread, 0.0);
         }
         ll
+    }
+}
+
+/// The posterior of the calibrated inputs on the emulator.
+fn posterior(spec: &CalibrationSpec, emulator: &Emulator, seed: u64) -> Result<Posterior> {
+    Ok(sample_posterior(&priors(spec), log_likelihood(spec, emulator), &SamplerOptions { seed, ..SamplerOptions::default() })?)
+}
+
+/// The posterior of the free calibrated inputs with `[condition]`'s held, on the same emulator.
+fn conditional(spec: &CalibrationSpec, emulator: &Emulator, seed: u64) -> Result<Option<Conditional>> {
+    if spec.condition.is_empty() {
+        return Ok(None);
+    }
+    let held: Vec<Option<f64>> = spec.calibrated.iter().map(|c| spec.condition.iter().find(|(n, _)| *n == c.name).map(|g| g.1)).collect();
+    let free: Vec<usize> = (0..held.len()).filter(|&i| held[i].is_none()).collect();
+    let priors: Vec<Prior> = free.iter().map(|&i| spec.calibrated[i].prior).collect();
+    let full = log_likelihood(spec, emulator);
+    let ll = |part: &[f64]| {
+        let mut theta: Vec<f64> = held.iter().map(|h| h.unwrap_or(f64::NAN)).collect();
+        for (k, &i) in free.iter().enumerate() {
+            theta[i] = part[k];
+        }
+        full(&theta)
     };
-    Ok(sample_posterior(&priors(spec), ll, &SamplerOptions { seed, ..SamplerOptions::default() })?)
+    let post = sample_posterior(&priors, ll, &SamplerOptions { seed, ..SamplerOptions::default() })?;
+    Ok(Some(Conditional {
+        given: spec.condition.clone(),
+        free: free.iter().map(|&i| spec.calibrated[i].name.clone()).collect(),
+        summary: summarize(&priors, &post)?,
+    }))
 }
 
 /// The frozen calibration file and scene: a folder holds one calibration, and a changed file is

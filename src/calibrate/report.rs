@@ -107,6 +107,16 @@ pub fn headline(c: &Calibration) -> Result<Value> {
         "acceptance": c.posterior.acceptance,
         "surrogate": {"inputs": c.emulator.columns, "noise_sd": hp.noise_sd, "signal_sd": hp.signal_sd, "q2_loo": loo.q2, "coverage_95_loo": loo.coverage_95, "n_train": c.emulator.gp.n()},
         "path": rounds,
+        "conditional": c.conditional.as_ref().map(|k| {
+            let given: serde_json::Map<String, Value> = k.given.iter().map(|(n, v)| (n.clone(), json!(v))).collect();
+            let inputs: Vec<Value> = k
+                .free
+                .iter()
+                .zip(&k.summary.marginals)
+                .map(|(n, m)| json!({"name": n, "post_mean": m.post_mean, "post_sd": m.post_sd, "post_q05": m.post_q05, "post_q95": m.post_q95, "shrinkage": m.shrinkage, "r_hat": m.r_hat}))
+                .collect();
+            json!({"given": given, "inputs": inputs})
+        }),
         "predictive": predictive(c)?,
     }))
 }
@@ -203,6 +213,21 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
         num(s["coverage_95_loo"].as_f64().unwrap_or(f64::NAN)),
         num(json["acceptance"].as_f64().unwrap_or(f64::NAN))
     )));
+    if let Some(k) = &c.conditional {
+        let given: Vec<String> = k.given.iter().map(|(n, v)| format!("`{n}` = {}", num(*v))).collect();
+        doc.push(Heading(2, format!("Given {}", given.join(", "))));
+        doc.push(Paragraph(format!(
+            "The posterior of the other calibrated inputs with {} held, on the same surrogate and likelihood (no new runs): what the calibration says where that input is known.",
+            given.join(", ")
+        )));
+        let rows = k
+            .free
+            .iter()
+            .zip(&k.summary.marginals)
+            .map(|(n, m)| vec![format!("`{n}`"), num(m.post_mean), num(m.post_sd), format!("[{}, {}]", num(m.post_q05), num(m.post_q95)), num(m.shrinkage), num(m.r_hat)])
+            .collect();
+        doc.push(Table(["input", "mean", "sd", "90 % interval", "sd / prior sd", "R-hat"].map(String::from).to_vec(), rows));
+    }
     let p = &json["predictive"];
     let g = |k: &str| num(p[k].as_f64().unwrap_or(f64::NAN));
     let dist = &p["distribution"];

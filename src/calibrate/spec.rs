@@ -27,6 +27,9 @@
 //! tolerance = 0.05                  # converged when no posterior mean or sd moves more than this
 //!                                   # fraction of its prior's width between rounds
 //! predictive_runs = 30              # the final check: real runs at posterior draws
+//!
+//! [condition.box]                   # optional: also the posterior of the other calibrated
+//! width = 0.025                     # inputs with these held, on the same surrogate
 //! ```
 //!
 //! Errors name the file, the field, its line and what is allowed, before any run.
@@ -77,9 +80,12 @@ pub struct CalibrationSpec {
     pub inputs: toml::Table,
     pub target: Target,
     pub rounds: Rounds,
+    /// Calibrated inputs held at a value for a second, conditional posterior of the others
+    /// (`[condition]`), in the calibrated inputs' order.
+    pub condition: Vec<(String, f64)>,
 }
 
-const TOP_KEYS: [&str; 10] = ["name", "model", "scene", "seed", "dynamic_exceeds_static", "calibrate", "inputs", "target", "rounds", "claim_chunk"];
+const TOP_KEYS: [&str; 11] = ["name", "model", "scene", "seed", "dynamic_exceeds_static", "calibrate", "inputs", "target", "rounds", "condition", "claim_chunk"];
 const TARGET_KEYS: [&str; 3] = ["output", "experiment", "sd"];
 const ROUND_KEYS: [&str; 5] = ["max_rounds", "runs_per_round", "replicates", "tolerance", "predictive_runs"];
 
@@ -228,6 +234,11 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
             ),
         ));
     }
+    let condition = match doc.get("condition") {
+        None => Vec::new(),
+        Some(toml::Value::Table(t)) => conditions(t, &calibrated)?,
+        Some(_) => return Err(InputError::new("condition", "must be a table of calibrated inputs and the values to hold them at")),
+    };
     Ok(CalibrationSpec {
         path: path.to_path_buf(),
         source: source.to_string(),
@@ -240,7 +251,44 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
         inputs,
         target: Target { output, experiment, sd },
         rounds,
+        condition,
     })
+}
+
+/// `[condition]`: calibrated inputs and the values inside their priors to hold them at, with at
+/// least one calibrated input left free; returned in the calibrated inputs' order.
+fn conditions(t: &toml::Table, calibrated: &[Calibrated]) -> Result<Vec<(String, f64)>, InputError> {
+    fn leaves(t: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
+        for (k, v) in t {
+            let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            match v.as_table() {
+                Some(sub) => leaves(sub, &name, out),
+                None => out.push((name, v.clone())),
+            }
+        }
+    }
+    let mut given = Vec::new();
+    leaves(t, "", &mut given);
+    let mut out = Vec::new();
+    for c in calibrated {
+        if let Some((_, v)) = given.iter().find(|(n, _)| *n == c.name) {
+            let field = format!("condition.{}", c.name);
+            let x = number(v, &field)?;
+            let (lo, hi) = c.prior.bounds();
+            if !(lo..=hi).contains(&x) {
+                return Err(InputError::new(field, format!("{x} is outside the allowed range [{lo}, {hi}]: the prior's bounds")));
+            }
+            out.push((c.name.clone(), x));
+        }
+    }
+    if let Some((n, _)) = given.iter().find(|(n, _)| !calibrated.iter().any(|c| c.name == *n)) {
+        let names: Vec<&str> = calibrated.iter().map(|c| c.name.as_str()).collect();
+        return Err(InputError::new(format!("condition.{n}"), format!("is not a calibrated input; calibrated: {}", names.join(", "))));
+    }
+    if !out.is_empty() && out.len() == calibrated.len() {
+        return Err(InputError::new("condition", "holds every calibrated input: leave at least one free"));
+    }
+    Ok(out)
 }
 
 /// The inputs of `[inputs]` a design draws (a `dist` other than `same_as`, which copies another).
