@@ -102,11 +102,11 @@ pub fn reach(gp: &Gp, marginals: &[Marginal], targets: &[f64], opts: &ReachOptio
     let m = mean.len();
     let resamples: Vec<Vec<usize>> = (0..opts.realisations).map(|_| (0..m).map(|_| below(&mut r, m as u64) as usize).collect()).collect();
     let sd = gp.predict(&x).sd;
+    let ci = percentile_interval(&mut maxima.clone(), opts.level);
+    let max = Estimate { value: best, lo: ci.lo, hi: ci.hi };
     targets
         .iter()
         .map(|&target| {
-            let ci = percentile_interval(&mut maxima.clone(), opts.level);
-            let max = Estimate { value: best, lo: ci.lo, hi: ci.hi };
             let p_somewhere = maxima.iter().filter(|&&v| v >= target).count() as f64 / maxima.len() as f64;
             let mut shares: Vec<f64> = paths
                 .column_iter()
