@@ -4,7 +4,7 @@
 #[path = "gp_common/mod.rs"]
 mod common;
 
-use uq_stats::gp::{Gp, Marginal, ReachOptions, reach};
+use uq_stats::gp::{Gp, Marginal, ReachOptions, candidates, reach};
 
 #[test]
 fn a_ramp_reaches_what_it_reaches_where_it_does() {
@@ -35,6 +35,33 @@ fn a_ramp_reaches_what_it_reaches_where_it_does() {
     assert_eq!(twelve.p_somewhere, 0.0);
     assert!(twelve.share.value < 1e-9 && twelve.share.hi == 0.0, "{:?}", twelve.share);
     assert!(twelve.region.is_none());
+}
+
+#[test]
+fn a_target_only_the_refined_maximum_reaches_has_a_region_around_it() {
+    // the ramp of the test above with 8 candidates: y >= 9.8 on x1 >= 0.98, a share of 0.02, so
+    // no candidate reaches it (0.98^8 = 0.85; the seed is one where none does), but the compass
+    // search from the best candidate climbs to the edge, and the region must hold that point
+    let (n, d) = (60, 2);
+    let x = common::latin_hypercube(n, d, 301);
+    let z = common::normals(n, 302);
+    let y: Vec<f64> = x.chunks(d).zip(&z).map(|(r, e)| 10.0 * r[0] + 0.3 * e).collect();
+    let gp = Gp::fit(&x, &y, d, &Default::default()).unwrap();
+    let id = |u: f64| u;
+    let marginals: Vec<Marginal> = vec![&id; d];
+    let opts = ReachOptions { candidates: 8, seed: 5, ..ReachOptions::default() };
+    let target = 9.8;
+    let out = &reach(&gp, &marginals, &[target], &opts)[0];
+    eprintln!("{out:?}");
+    // the candidates' largest mean: below the target, or this seed tests nothing
+    let best_candidate = gp.predict_mean(&candidates(&marginals, &opts)).into_iter().fold(f64::NEG_INFINITY, f64::max);
+    assert!(best_candidate < target, "a candidate reaches {target}: pick another seed ({best_candidate})");
+    assert!(out.max.value >= target, "{:?}", out.max);
+    let region = out.region.as_ref().expect("the refined maximum reaches the target");
+    for (i, (lo, hi)) in region.iter().enumerate() {
+        assert!(*lo <= out.best_x[i] && out.best_x[i] <= *hi, "input {i}: {region:?} against {:?}", out.best_x);
+    }
+    assert!(region[0].0 > 0.97, "{region:?}");
 }
 
 /// The share of the unit square where `sin(3 x1) + x2 >= t`: `x2 >= t - sin(3 x1)`, integrated

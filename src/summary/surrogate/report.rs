@@ -97,9 +97,6 @@ fn reach_blocks(s: &Surrogate, level: &str) -> Vec<Block> {
                     .map(|(i, (lo, hi))| format!("`{}` {} to {}", s.model.inputs[i], num(s.unscale(i, *lo)), num(s.unscale(i, *hi))))
                     .collect::<Vec<_>>()
                     .join("; "),
-                // The maximum is refined between the candidates, so it can pass a target that
-                // no candidate reaches: the region is then too small for the candidates to see.
-                None if r.max.value >= r.target => "only near the largest value (no candidate point reaches it)".into(),
                 None => "nowhere".into(),
             };
             vec![

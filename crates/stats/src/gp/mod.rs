@@ -57,5 +57,5 @@ pub use loo::Loo;
 pub use main_effects::{MainEffect, MainEffectOptions, main_effects};
 pub use model::{Gp, GpData, GpError, Hyperparameters, Mean};
 pub use predict::{Posterior, Prediction};
-pub use reach::{Reach, ReachOptions, reach};
+pub use reach::{Reach, ReachOptions, candidates, reach};
 pub use sobol::{IntervalRule, Marginal, SobolGp, SobolOptions, sobol};

@@ -15,8 +15,9 @@
 //!   posterior expectation (the average over the candidates of `P(f(x) >= target)`), with the
 //!   interval of the realisations' shares, each on a bootstrap resample of the candidates so the
 //!   candidates' Monte Carlo error is in it;
-//! - `region`: each input's range over the candidates where the posterior mean reaches the
-//!   target (where a point's posterior median does), the settings it takes.
+//! - `region`: each input's range over the candidates and the refined best point where the
+//!   posterior mean reaches the target (where a point's posterior median does), the settings it
+//!   takes; `None` exactly when the largest value falls short of the target.
 //!
 //! A candidate set is finite, so a realisation's maximum is a slight underestimate of its
 //! supremum; with thousands of candidates over a few inputs and length scales of a fraction of
@@ -64,13 +65,20 @@ pub struct Reach {
     /// Share of the inputs' law where the latent function reaches the target: the posterior
     /// expectation, with the interval of the realisations' shares.
     pub share: Estimate,
-    /// Per input, the unit-cube range of the candidates where the posterior mean reaches the
-    /// target; `None` where it reaches it nowhere.
+    /// Per input, the unit-cube range of the points (candidates and `best_x`) where the
+    /// posterior mean reaches the target; `None` where it reaches it nowhere.
     pub region: Option<Vec<(f64, f64)>>,
 }
 
 /// Compass-search steps: the first is a tenth of the cube, each failure halves it, down to this.
 const SMALLEST_STEP: f64 = 1e-4;
+
+/// The candidate points of [`reach`], row-major in the unit cube: `opts.candidates` draws from
+/// the inputs' laws, a function of `opts.seed` alone.
+pub fn candidates(marginals: &[Marginal], opts: &ReachOptions) -> Vec<f64> {
+    let mut r = rng(derive(opts.seed, stream::DESIGN, 0));
+    (0..opts.candidates).flat_map(|_| marginals.iter().map(|f| f(uniform_open(&mut r))).collect::<Vec<_>>()).collect()
+}
 
 /// Each target's reach (module doc), in units of `y`; one candidate set and one set of
 /// realisations serve all targets.
@@ -78,8 +86,7 @@ pub fn reach(gp: &Gp, marginals: &[Marginal], targets: &[f64], opts: &ReachOptio
     let d = gp.dim();
     assert_eq!(marginals.len(), d, "one marginal per input");
     assert!(opts.candidates > 0 && opts.realisations > 0, "reach needs candidates and realisations");
-    let mut r = rng(derive(opts.seed, stream::DESIGN, 0));
-    let x: Vec<f64> = (0..opts.candidates).flat_map(|_| marginals.iter().map(|f| f(uniform_open(&mut r))).collect::<Vec<_>>()).collect();
+    let x = candidates(marginals, opts);
     let mean = gp.predict_mean(&x);
     let first = (0..mean.len()).max_by(|&a, &b| mean[a].total_cmp(&mean[b])).expect("candidates");
     let (best_x, best) = climb(gp, x[first * d..(first + 1) * d].to_vec(), mean[first]);
@@ -116,11 +123,16 @@ pub fn reach(gp: &Gp, marginals: &[Marginal], targets: &[f64], opts: &ReachOptio
             let ci = percentile_interval(&mut shares, opts.level);
             let expected = (0..m).map(|k| if sd[k] > 0.0 { normal::cdf((mean[k] - target) / sd[k]) } else { f64::from(u8::from(mean[k] >= target)) }).sum::<f64>() / m as f64;
             let share = Estimate { value: expected, lo: ci.lo, hi: ci.hi };
-            let inside: Vec<usize> = (0..m).filter(|&k| mean[k] >= target).collect();
+            // the refined best point belongs to the region too: a narrow region can hold it and
+            // no candidate
+            let mut inside: Vec<&[f64]> = (0..m).filter(|&k| mean[k] >= target).map(|k| &x[k * d..(k + 1) * d]).collect();
+            if best >= target {
+                inside.push(&best_x);
+            }
             let region = (!inside.is_empty()).then(|| {
                 (0..d)
                     .map(|i| {
-                        let v = inside.iter().map(|&k| x[k * d + i]);
+                        let v = inside.iter().map(|p| p[i]);
                         (v.clone().fold(f64::INFINITY, f64::min), v.fold(f64::NEG_INFINITY, f64::max))
                     })
                     .collect()
