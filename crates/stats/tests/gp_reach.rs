@@ -6,17 +6,22 @@ mod common;
 
 use uq_stats::gp::{Gp, Marginal, ReachOptions, candidates, reach};
 
-#[test]
-fn a_ramp_reaches_what_it_reaches_where_it_does() {
-    // y = 10 x1 + N(0, 0.3^2), x2 inert, 60 runs: the maximum is 10 at x1 = 1; y >= 7 on
-    // x1 >= 0.7 (a share of 0.3 of the square, the whole range of x2); 12 is reached nowhere
+/// `y = 10 x1 + N(0, 0.3^2)` on the unit square, `x2` inert, fitted to 60 runs.
+fn ramp() -> Gp {
     let (n, d) = (60, 2);
     let x = common::latin_hypercube(n, d, 301);
     let z = common::normals(n, 302);
     let y: Vec<f64> = x.chunks(d).zip(&z).map(|(r, e)| 10.0 * r[0] + 0.3 * e).collect();
-    let gp = Gp::fit(&x, &y, d, &Default::default()).unwrap();
+    Gp::fit(&x, &y, d, &Default::default()).unwrap()
+}
+
+#[test]
+fn a_ramp_reaches_what_it_reaches_where_it_does() {
+    // the maximum is 10 at x1 = 1; y >= 7 on x1 >= 0.7 (a share of 0.3 of the square, the whole
+    // range of x2); 12 is reached nowhere
+    let gp = ramp();
     let id = |u: f64| u;
-    let marginals: Vec<Marginal> = vec![&id; d];
+    let marginals: Vec<Marginal> = vec![&id; 2];
     let out = reach(&gp, &marginals, &[7.0, 12.0], &ReachOptions { seed: 3, ..ReachOptions::default() });
     let (seven, twelve) = (&out[0], &out[1]);
     eprintln!("{seven:?}\n{twelve:?}");
@@ -39,16 +44,12 @@ fn a_ramp_reaches_what_it_reaches_where_it_does() {
 
 #[test]
 fn a_target_only_the_refined_maximum_reaches_has_a_region_around_it() {
-    // the ramp of the test above with 8 candidates: y >= 9.8 on x1 >= 0.98, a share of 0.02, so
+    // 8 candidates: y >= 9.8 on x1 >= 0.98, a share of 0.02, so
     // no candidate reaches it (0.98^8 = 0.85; the seed is one where none does), but the compass
     // search from the best candidate climbs to the edge, and the region must hold that point
-    let (n, d) = (60, 2);
-    let x = common::latin_hypercube(n, d, 301);
-    let z = common::normals(n, 302);
-    let y: Vec<f64> = x.chunks(d).zip(&z).map(|(r, e)| 10.0 * r[0] + 0.3 * e).collect();
-    let gp = Gp::fit(&x, &y, d, &Default::default()).unwrap();
+    let gp = ramp();
     let id = |u: f64| u;
-    let marginals: Vec<Marginal> = vec![&id; d];
+    let marginals: Vec<Marginal> = vec![&id; 2];
     let opts = ReachOptions { candidates: 8, seed: 5, ..ReachOptions::default() };
     let target = 9.8;
     let out = &reach(&gp, &marginals, &[target], &opts)[0];
