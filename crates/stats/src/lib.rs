@@ -5,7 +5,6 @@
 
 pub mod area_metric;
 pub mod bootstrap;
-pub mod calibration;
 pub mod convergence;
 pub mod correlation;
 pub mod describe;
@@ -20,6 +19,7 @@ pub mod regression;
 pub mod seed;
 pub mod sensitivity;
 pub mod sobol_indices;
+pub mod sweep_calibration;
 pub mod two_sample;
 pub mod two_study;
 pub mod variance_split;

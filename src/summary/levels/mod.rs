@@ -10,7 +10,7 @@
 //!   |bias| bound (the larger end, in absolute value, of the bias interval) is below the
 //!   tolerance (the experiment's sd / 5 unless stated);
 //! - **calibration**: the input value where the mean reaches a target
-//!   ([`crate::stats::calibration`]).
+//!   ([`crate::stats::sweep_calibration`]).
 //!
 //! Every interval comes from one bootstrap of the level means (its own seed sub-stream), which
 //! redraws placements jointly when the levels share them (then bias intervals lose the common
@@ -28,7 +28,7 @@ use super::spec::{Unum, UnumFrom, ValidationSpec};
 use super::{Estimate, Options};
 use crate::error::InputError;
 use crate::stats::bootstrap::percentile_interval;
-use crate::stats::calibration::{Calibration, calibrate};
+use crate::stats::sweep_calibration::{Calibration, calibrate};
 use crate::stats::convergence::{Behaviour, Gci, constant_ratio, gci, gci_series};
 use crate::stats::level_means::{LevelSamples, bootstrap_level_means};
 use std::path::Path;

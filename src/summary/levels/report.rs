@@ -160,7 +160,7 @@ pub fn blocks(s: &Summary) -> Vec<Block> {
         let text = match &c.result {
             None => format!("Calibration of `{}`{at}: fewer than two levels with ok runs.", c.input),
             Some(r) => {
-                use crate::stats::calibration::Crossing;
+                use crate::stats::sweep_calibration::Crossing;
                 let found = match r.crossing {
                     Crossing::At(x) => format!("the mean reaches {} at `{}` = {}, {level} interval [{}, {}]", num(c.target), c.input, num(x), bound(r.interval.lo), bound(r.interval.hi)),
                     Crossing::BelowRange | Crossing::AboveRange => format!(
@@ -317,7 +317,7 @@ pub fn tables(s: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
         .f64("gci_relative", g.iter().map(|g| g.gci_relative))
         .frame()?;
     let curves: Vec<_> = lv.calibration.iter().collect();
-    let result = |c: &super::Curve, f: &dyn Fn(&crate::stats::calibration::Calibration) -> f64| c.result.as_ref().map_or(f64::NAN, f);
+    let result = |c: &super::Curve, f: &dyn Fn(&crate::stats::sweep_calibration::Calibration) -> f64| c.result.as_ref().map_or(f64::NAN, f);
     let calibration_table = Table::default()
         .str("input", curves.iter().map(|c| c.input.clone()))
         .str("at", curves.iter().map(|c| c.fixed.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(",")))
@@ -332,7 +332,7 @@ pub fn tables(s: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
 }
 
 fn status(c: &super::Curve) -> &'static str {
-    use crate::stats::calibration::Crossing;
+    use crate::stats::sweep_calibration::Crossing;
     match c.result.as_ref().map(|r| r.crossing) {
         None => "too_few_levels",
         Some(Crossing::At(_)) => "inside",
