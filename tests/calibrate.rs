@@ -1,5 +1,5 @@
 //! `uq calibrate` against closed forms: a linear model with noise and a normal prior has a normal
-//! posterior; a model that identifies only a sum shows the ridge; a prior that excludes the truth
+//! posterior, the same when its nuisance is read as noise; a model that identifies only a sum shows the ridge; a prior that excludes the truth
 //! says so; a stopped calibration resumes to the same posterior bit for bit; bad files are
 //! refused before any run.
 
@@ -59,6 +59,27 @@ fn a_linear_model_with_a_normal_prior_has_the_closed_form_posterior() {
     for f in ["posterior.parquet", "report.md", "report.html", "predictive/summary/summary.json", "round-0/plan.parquet"] {
         assert!(root.join("out").join(f).is_file(), "{f}");
     }
+}
+
+#[test]
+fn a_nuisance_read_as_noise_leaves_the_posterior_and_joins_the_noise() {
+    // The model above with x2 left out of the surrogate: m(theta) = 2 theta + 0.5 is already
+    // the mean over x2, so the posterior is the same closed form, N(1.4950, 0.0995^2); the
+    // surrogate's own uncertainty in m, about 0.31 / sqrt(100) = 0.03 in y (0.015 in theta, at
+    // the 100 runs it converges with), widens it by about 1 %. Within 5 %, as above.
+    let root = scratch("calibrate-as-noise");
+    write(&root, "lin.toml", &linear(r#"{ prior = "truncated_normal", mean = 1.0, sd = 1.0, low = -7.0, high = 9.0 }"#, "[surrogate]\nas_noise = [\"x2\"]"));
+    uq_ok(&root, &["calibrate", "lin.toml", "--out", "out", "--jobs", "2"]);
+    let c = calibration(&root.join("out"));
+    assert_eq!(c["surrogate"]["inputs"], serde_json::json!(["x1"]));
+    let x = &c["inputs"][0];
+    let (mean, sd) = (x["post_mean"].as_f64().unwrap(), x["post_sd"].as_f64().unwrap());
+    assert!((mean / 1.4950 - 1.0).abs() < 0.05, "posterior mean {mean}");
+    assert!((sd / 0.0995 - 1.0).abs() < 0.05, "posterior sd {sd}");
+    // The noise is the placement's 0.1 and x2's uniform spread, sqrt(0.01 + 1/12) = 0.306: a
+    // noise sd from 100 runs has a relative standard error of 1 / sqrt(200) = 7 %; within 15 %.
+    let noise = c["surrogate"]["noise_sd"].as_f64().unwrap();
+    assert!((noise / 0.306 - 1.0).abs() < 0.15, "noise sd {noise}");
 }
 
 #[test]
@@ -182,6 +203,8 @@ fn bad_calibration_files_are_refused_before_any_run() {
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx1 = 1.5\n", "condition.x1", "outside the allowed range [0, 1]"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx2 = 0.5\n", "condition.x2", "not a calibrated input"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx1 = 0.5\n", "condition", "leave at least one free"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "[surrogate]\nas_noise = [\"b1\"]"), "surrogate.as_noise", "\"b1\" is not a drawn nuisance input"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "[surrogate]\nas_noise = [\"x1\"]"), "surrogate.as_noise", "\"x1\" is not a drawn nuisance input"),
     ];
     for (k, (text, field, piece)) in cases.iter().enumerate() {
         let name = format!("bad{k}.toml");

@@ -2,6 +2,11 @@
 //! over the calibrated and the nuisance inputs, fitted to every round's ok runs, and averaged
 //! over a fixed sample of the nuisance inputs.
 //!
+//! A nuisance input named in `[surrogate] as_noise` is not one of the surrogate's inputs: its
+//! draws scatter the runs like the placement does, so its effect is in the fitted noise, and
+//! `m(theta)` below is already its mean over it. Few runs over many inputs can otherwise be
+//! fitted by an input that does nothing, when its draws happen to follow the output.
+//!
 //! For calibrated values `theta`, with `phi_1..phi_K` a Latin-hypercube sample of the nuisance
 //! inputs (drawn once, so every `theta` is judged on the same nuisance):
 //! - `m(theta) = (1/K) sum_k f(theta, phi_k)`, the model's mean output over the nuisance (its
@@ -24,7 +29,7 @@ pub const NUISANCE_POINTS: usize = 24;
 
 pub struct Emulator {
     pub gp: Gp,
-    /// The surrogate's inputs: the calibrated ones, then the nuisance.
+    /// The surrogate's inputs: the calibrated ones, then the nuisance not read as noise.
     pub columns: Vec<String>,
     /// Each column's unit-cube ends.
     pub ranges: Vec<(f64, f64)>,
@@ -51,7 +56,7 @@ impl Emulator {
             .manifest
             .varied
             .iter()
-            .filter(|n| !calibrated.contains(n) && first.manifest.tied_to(n).is_none())
+            .filter(|n| !calibrated.contains(n) && first.manifest.tied_to(n).is_none() && !spec.as_noise.contains(n))
             .cloned()
             .collect();
         let columns: Vec<String> = calibrated.iter().chain(&nuisance).cloned().collect();

@@ -30,6 +30,9 @@
 //!
 //! [condition.box]                   # optional: also the posterior of the other calibrated
 //! width = 0.025                     # inputs with these held, on the same surrogate
+//!
+//! [surrogate]                       # optional: drawn nuisance inputs the surrogate leaves out,
+//! as_noise = ["pp.restitution"]     # their effect read as part of its noise
 //! ```
 //!
 //! Errors name the file, the field, its line and what is allowed, before any run.
@@ -83,9 +86,12 @@ pub struct CalibrationSpec {
     /// Calibrated inputs held at a value for a second, conditional posterior of the others
     /// (`[condition]`), in the calibrated inputs' order.
     pub condition: Vec<(String, f64)>,
+    /// Drawn nuisance inputs left out of the surrogate (`[surrogate] as_noise`): still drawn in
+    /// every run, their effect is read as part of the surrogate's noise.
+    pub as_noise: Vec<String>,
 }
 
-const TOP_KEYS: [&str; 11] = ["name", "model", "scene", "seed", "dynamic_exceeds_static", "calibrate", "inputs", "target", "rounds", "condition", "claim_chunk"];
+const TOP_KEYS: [&str; 12] = ["name", "model", "scene", "seed", "dynamic_exceeds_static", "calibrate", "inputs", "target", "rounds", "condition", "surrogate", "claim_chunk"];
 const TARGET_KEYS: [&str; 3] = ["output", "experiment", "sd"];
 const ROUND_KEYS: [&str; 5] = ["max_rounds", "runs_per_round", "replicates", "tolerance", "predictive_runs"];
 
@@ -221,12 +227,17 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
             format!("{} does not divide runs_per_round = {}: each point of a round has the same number of placements", rounds.replicates, rounds.runs_per_round),
         ));
     }
-    let d = calibrated.len() + drawn_leaves(&inputs);
+    let as_noise = match doc.get("surrogate") {
+        None => Vec::new(),
+        Some(toml::Value::Table(t)) => as_noise(t, &inputs)?,
+        Some(_) => return Err(InputError::new("surrogate", "must be a table: as_noise = [the nuisance inputs the surrogate reads as noise]")),
+    };
+    let d = calibrated.len() + drawn_leaves(&inputs) - as_noise.len();
     if rounds.runs_per_round < super::emulator::min_runs(d) {
         return Err(InputError::new(
             "rounds.runs_per_round",
             format!(
-                "{} is outside the allowed range [{}, inf) for {d} varied inputs ({} calibrated, {} nuisance): the first round's emulator needs 2 x {d} + 4 runs",
+                "{} is outside the allowed range [{}, inf) for {d} varied inputs of the surrogate ({} calibrated, {} nuisance): the first round's emulator needs 2 x {d} + 4 runs",
                 rounds.runs_per_round,
                 super::emulator::min_runs(d),
                 calibrated.len(),
@@ -252,7 +263,30 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
         target: Target { output, experiment, sd },
         rounds,
         condition,
+        as_noise,
     })
+}
+
+/// `[surrogate] as_noise`: each a drawn nuisance input of `[inputs]`, named once.
+fn as_noise(t: &toml::Table, inputs: &toml::Table) -> Result<Vec<String>, InputError> {
+    if let Some(k) = t.keys().find(|k| k.as_str() != "as_noise") {
+        return Err(crate::study::validation::unknown("surrogate", k, &["as_noise"]));
+    }
+    let Some(v) = t.get("as_noise") else { return Ok(Vec::new()) };
+    let list = v.as_array().ok_or_else(|| InputError::new("surrogate.as_noise", "must be a list of input names, e.g. [\"pp.restitution\"]"))?;
+    let mut out: Vec<String> = Vec::new();
+    for v in list {
+        let name = v.as_str().ok_or_else(|| InputError::new("surrogate.as_noise", format!("{v} is not an input name (a string)")))?;
+        let drawn = lookup(inputs, name).and_then(|v| v.as_table()).and_then(|t| t.get("dist")).is_some_and(|d| d.as_str() != Some("same_as"));
+        if !drawn {
+            return Err(InputError::new("surrogate.as_noise", format!("{name:?} is not a drawn nuisance input: only an input of [inputs] with a distribution (not same_as) can be read as noise")));
+        }
+        if out.iter().any(|n| n == name) {
+            return Err(InputError::new("surrogate.as_noise", format!("{name:?} is named twice")));
+        }
+        out.push(name.to_string());
+    }
+    Ok(out)
 }
 
 /// `[condition]`: calibrated inputs and the values inside their priors to hold them at, with at
