@@ -1,7 +1,7 @@
 //! `uq calibrate` against closed forms: a linear model with noise and a normal prior has a normal
-//! posterior, the same when its nuisance is read as noise; a model that identifies only a sum shows the ridge; a prior that excludes the truth
-//! says so; a stopped calibration resumes to the same posterior bit for bit; bad files are
-//! refused before any run.
+//! posterior, the same when its nuisance is read as noise; a model that identifies only a sum
+//! shows the ridge; a prior that excludes the truth says so; a stopped calibration resumes to
+//! the same posterior bit for bit; bad files are refused before any run.
 
 mod runner_support;
 use runner_support::*;

@@ -44,9 +44,9 @@ fn a_ramp_reaches_what_it_reaches_where_it_does() {
 
 #[test]
 fn a_target_only_the_refined_maximum_reaches_has_a_region_around_it() {
-    // 8 candidates: y >= 9.8 on x1 >= 0.98, a share of 0.02, so
-    // no candidate reaches it (0.98^8 = 0.85; the seed is one where none does), but the compass
-    // search from the best candidate climbs to the edge, and the region must hold that point
+    // 8 candidates: y >= 9.8 on x1 >= 0.98, a share of 0.02, so no candidate reaches it
+    // (0.98^8 = 0.85; the seed is one where none does), but the compass search from the best
+    // candidate climbs to the edge, and the region must hold that point
     let gp = ramp();
     let id = |u: f64| u;
     let marginals: Vec<Marginal> = vec![&id; 2];
