@@ -36,11 +36,11 @@ fn calibration(dir: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(dir.join("calibration.json")).unwrap()).unwrap()
 }
 
-#[test]
-fn a_linear_model_with_a_normal_prior_has_the_closed_form_posterior() {
-    let root = scratch("calibrate-linear");
-    write(&root, "lin.toml", &linear(r#"{ prior = "truncated_normal", mean = 1.0, sd = 1.0, low = -7.0, high = 9.0 }"#, ""));
-    uq_ok(&root, &["calibrate", "lin.toml", "--out", "out", "--jobs", "2"]);
+/// The linear model's calibration with the prior N(1, 1) (in `root/out`), checked against its
+/// closed-form posterior.
+fn normal_prior_calibration(root: &Path, extra: &str) -> serde_json::Value {
+    write(root, "lin.toml", &linear(r#"{ prior = "truncated_normal", mean = 1.0, sd = 1.0, low = -7.0, high = 9.0 }"#, extra));
+    uq_ok(root, &["calibrate", "lin.toml", "--out", "out", "--jobs", "2"]);
     let c = calibration(&root.join("out"));
     // Prior N(1, 1) (its truncation 8 sd out is negligible); likelihood of the experiment's
     // mean 3.5 with standard error 2 / sqrt(100) = 0.2 through m = 2 theta + 0.5: N(1.5, 0.1^2)
@@ -51,6 +51,14 @@ fn a_linear_model_with_a_normal_prior_has_the_closed_form_posterior() {
     let (mean, sd) = (x["post_mean"].as_f64().unwrap(), x["post_sd"].as_f64().unwrap());
     assert!((mean / 1.4950 - 1.0).abs() < 0.05, "posterior mean {mean}");
     assert!((sd / 0.0995 - 1.0).abs() < 0.05, "posterior sd {sd}");
+    c
+}
+
+#[test]
+fn a_linear_model_with_a_normal_prior_has_the_closed_form_posterior() {
+    let root = scratch("calibrate-linear");
+    let c = normal_prior_calibration(&root, "");
+    let x = &c["inputs"][0];
     assert!(x["r_hat"].as_f64().unwrap() < 1.05);
     assert!((x["shrinkage"].as_f64().unwrap() - 0.0995).abs() < 0.01);
     assert_eq!(c["warnings"].as_array().unwrap().len(), 0);
@@ -68,14 +76,8 @@ fn a_nuisance_read_as_noise_leaves_the_posterior_and_joins_the_noise() {
     // surrogate's own uncertainty in m, about 0.31 / sqrt(100) = 0.03 in y (0.015 in theta, at
     // the 100 runs it converges with), widens it by about 1 %. Within 5 %, as above.
     let root = scratch("calibrate-as-noise");
-    write(&root, "lin.toml", &linear(r#"{ prior = "truncated_normal", mean = 1.0, sd = 1.0, low = -7.0, high = 9.0 }"#, "[surrogate]\nas_noise = [\"x2\"]"));
-    uq_ok(&root, &["calibrate", "lin.toml", "--out", "out", "--jobs", "2"]);
-    let c = calibration(&root.join("out"));
+    let c = normal_prior_calibration(&root, "[surrogate]\nas_noise = [\"x2\"]");
     assert_eq!(c["surrogate"]["inputs"], serde_json::json!(["x1"]));
-    let x = &c["inputs"][0];
-    let (mean, sd) = (x["post_mean"].as_f64().unwrap(), x["post_sd"].as_f64().unwrap());
-    assert!((mean / 1.4950 - 1.0).abs() < 0.05, "posterior mean {mean}");
-    assert!((sd / 0.0995 - 1.0).abs() < 0.05, "posterior sd {sd}");
     // The noise is the placement's 0.1 and x2's uniform spread, sqrt(0.01 + 1/12) = 0.306: a
     // noise sd from 100 runs has a relative standard error of 1 / sqrt(200) = 7 %; within 15 %.
     let noise = c["surrogate"]["noise_sd"].as_f64().unwrap();
