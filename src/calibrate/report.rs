@@ -105,7 +105,7 @@ pub fn headline(c: &Calibration) -> Result<Value> {
         "correlation": last.summary.correlation,
         "warnings": last.summary.warnings(&priors, &names),
         "acceptance": c.posterior.acceptance,
-        "surrogate": {"inputs": c.emulator.columns, "noise_sd": hp.noise_sd, "signal_sd": hp.signal_sd, "q2_loo": loo.q2, "coverage_95_loo": loo.coverage_95, "n_train": c.emulator.gp.n()},
+        "surrogate": {"inputs": c.emulator.columns, "noise_sd": hp.noise_sd, "signal_sd": hp.signal_sd, "q2_loo": loo.q2, "coverage_95_loo": loo.coverage_95, "loo_points": loo.points, "n_train": c.emulator.gp.n()},
         "path": rounds,
         "conditional": c.conditional.as_ref().map(|k| {
             let given: serde_json::Map<String, Value> = k.given.iter().map(|(n, v)| (n.clone(), json!(v))).collect();
@@ -206,8 +206,9 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
     }
     let s = &json["surrogate"];
     doc.push(Paragraph(format!(
-        "Surrogate: {} runs, noise sd {}, Q² (leave-one-out) {}, leave-one-out coverage {}; sampler acceptance {}.",
+        "Surrogate: {} runs at {} points, noise sd {}, Q² (leave-one-point-out) {}, its coverage {}; sampler acceptance {}.",
         s["n_train"],
+        s["loo_points"],
         num(s["noise_sd"].as_f64().unwrap_or(f64::NAN)),
         num(s["q2_loo"].as_f64().unwrap_or(f64::NAN)),
         num(s["coverage_95_loo"].as_f64().unwrap_or(f64::NAN)),

@@ -1,5 +1,5 @@
-//! Closed-form leave-one-out against dropping each run with the hyperparameters held, and the
-//! accuracy of a noise-free fit measured by leave-one-out.
+//! Closed-form leave-one-point-out against dropping each point's runs with the hyperparameters
+//! held, and the accuracy of a noise-free fit measured by it.
 
 #[path = "gp_common/mod.rs"]
 mod common;
@@ -36,6 +36,38 @@ fn closed_form_loo_equals_dropping_each_run() {
         let press: f64 = y.iter().zip(&loo.mean).map(|(a, b)| (a - b).powi(2)).sum();
         let ss: f64 = y.iter().map(|a| (a - ybar).powi(2)).sum();
         assert!((loo.q2 - (1.0 - press / ss)).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn closed_form_loo_holds_out_every_replicate_of_a_point() {
+    // 12 points with 1, 2 or 3 placements each (24 runs): a run's replicates go out with it
+    let (points, d) = (12, 2);
+    let centres = common::latin_hypercube(points, d, 13);
+    let copies: Vec<usize> = (0..points).flat_map(|k| std::iter::repeat_n(k, 1 + k % 3)).collect();
+    let x: Vec<f64> = copies.iter().flat_map(|&k| centres[k * d..(k + 1) * d].to_vec()).collect();
+    let n = copies.len();
+    let z = common::normals(n, 14);
+    let y: Vec<f64> = x.chunks(d).zip(&z).map(|(r, e)| (4.0 * r[0]).sin() + r[1] * r[1] + 0.3 * e).collect();
+    for mean in [Mean::Constant, Mean::Linear] {
+        let gp = Gp::fit(&x, &y, d, &FitOptions { mean, ..Default::default() }).unwrap();
+        let loo = gp.loo();
+        assert_eq!(loo.points, points);
+        for k in 0..points {
+            let keep: Vec<usize> = (0..n).filter(|&j| copies[j] != k).collect();
+            let data = GpData {
+                x: keep.iter().flat_map(|&j| x[j * d..(j + 1) * d].to_vec()).collect(),
+                y: keep.iter().map(|&j| y[j]).collect(),
+                ..gp.data().clone()
+            };
+            let p = Gp::from_data(data).unwrap().predict(&centres[k * d..(k + 1) * d]);
+            let sd = (p.sd[0].powi(2) + gp.noise_sd().powi(2)).sqrt();
+            // the same tolerance as above: two exact routes, one through a block solve
+            for i in (0..n).filter(|&j| copies[j] == k) {
+                assert!((p.mean[0] - loo.mean[i]).abs() < 1e-8, "{mean:?} point {k} run {i}: mean {} vs {}", p.mean[0], loo.mean[i]);
+                assert!((sd - loo.sd[i]).abs() < 1e-8, "{mean:?} point {k} run {i}: sd {sd} vs {}", loo.sd[i]);
+            }
+        }
     }
 }
 

@@ -28,15 +28,16 @@ pub fn blocks(summary: &Summary) -> Vec<Block> {
     let mut blocks = vec![
         Block::Heading(2, "Surrogate (Gaussian process with a noise term)".into()),
         Block::Paragraph(format!(
-            "For each output, a Gaussian process `y = f(x) + e` fitted to its ok runs (docs/statistics.md, \"Surrogate\"): an anisotropic Matérn 5/2 kernel on the inputs scaled to the unit cube by their planned ranges, a constant mean, and the noise `e` estimated with the length scales by maximum marginal likelihood. The noise is the part of the output no input explains (here: the placement and the discharge's chaos). S1 and ST are the Sobol indices of the emulator's mean `f` over the inputs' planned distributions; their {level} intervals combine posterior realisations of `f` with parametric-bootstrap refits of the hyperparameters. The noise share is the noise variance over the noise plus the variance of `f`. Q² is the leave-one-out predictivity `1 - PRESS / SS`; the coverage is the share of leave-one-out standardised residuals within ±1.96 (0.95 for an honest model). Length scales are in the input's own units: an input whose length scale is many times its range hardly moves the output."
+            "For each output, a Gaussian process `y = f(x) + e` fitted to its ok runs (docs/statistics.md, \"Surrogate\"): an anisotropic Matérn 5/2 kernel on the inputs scaled to the unit cube by their planned ranges, a constant mean, and the noise `e` estimated with the length scales by maximum marginal likelihood. The noise is the part of the output no input explains (here: the placement and the discharge's chaos). S1 and ST are the Sobol indices of the emulator's mean `f` over the inputs' planned distributions; their {level} intervals combine posterior realisations of `f` with parametric-bootstrap refits of the hyperparameters. The noise share is the noise variance over the noise plus the variance of `f`. Q² is the leave-one-out predictivity `1 - PRESS / SS`, each input point held out with all its runs (replicates of a point would otherwise predict each other); the coverage is the share of leave-one-out standardised residuals within ±1.96 (0.95 for an honest model). Length scales are in the input's own units: an input whose length scale is many times its range hardly moves the output."
         )),
     ];
     for s in &summary.surrogate {
         let hp = s.gp.hyperparameters();
         blocks.push(Block::Heading(3, format!("`{}`", s.output)));
         blocks.push(Block::Paragraph(format!(
-            "{} runs, kernel {}; signal sd {}, noise sd {}, variance of `f` over the inputs {}, noise share {}; Q² (LOO) {}, LOO coverage of the 95 % interval {}.",
+            "{} runs at {} points, kernel {}; signal sd {}, noise sd {}, variance of `f` over the inputs {}, noise share {}; Q² (LOO) {}, LOO coverage of the 95 % interval {}.",
             s.gp.n(),
+            s.loo.points,
             s.kernel_name(),
             num(hp.signal_sd),
             with_interval(&s.noise_sd),
@@ -159,6 +160,7 @@ pub fn table(summary: &Summary) -> Result<polars::prelude::DataFrame> {
         .est("noise_sd", rows.iter().map(|(s, _)| &s.noise_sd))
         .f64("q2_loo", rows.iter().map(|(s, _)| s.loo.q2))
         .f64("coverage_95_loo", rows.iter().map(|(s, _)| s.loo.coverage_95))
+        .u64("loo_points", rows.iter().map(|(s, _)| s.loo.points as u64))
         .est("noise_share", rows.iter().map(|(s, _)| &s.sobol.noise_share))
         .est("S1", rows.iter().map(|(s, i)| &s.sobol.s1[*i]))
         .est("ST", rows.iter().map(|(s, i)| &s.sobol.st[*i]))
@@ -210,6 +212,7 @@ pub fn headline(summary: &Summary) -> Value {
                     "noise_sd": s.noise_sd.value, "noise_sd_lo": s.noise_sd.lo, "noise_sd_hi": s.noise_sd.hi,
                     "q2_loo": s.loo.q2,
                     "coverage_95_loo": s.loo.coverage_95,
+                    "loo_points": s.loo.points,
                     "variance": s.sobol.variance.value, "variance_lo": s.sobol.variance.lo, "variance_hi": s.sobol.variance.hi,
                     "noise_share": s.sobol.noise_share.value, "noise_share_lo": s.sobol.noise_share.lo, "noise_share_hi": s.sobol.noise_share.hi,
                     "sobol": sobol,
