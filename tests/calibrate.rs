@@ -37,9 +37,10 @@ fn calibration(dir: &Path) -> serde_json::Value {
 }
 
 /// The linear model's calibration with the prior N(1, 1) (in `root/out`), checked against its
-/// closed-form posterior.
-fn normal_prior_calibration(root: &Path, extra: &str) -> serde_json::Value {
-    write(root, "lin.toml", &linear(r#"{ prior = "truncated_normal", mean = 1.0, sd = 1.0, low = -7.0, high = 9.0 }"#, extra));
+/// closed-form posterior; `target` is added to its `[target]`.
+fn normal_prior_calibration(root: &Path, extra: &str, target: &str) -> serde_json::Value {
+    let text = linear(r#"{ prior = "truncated_normal", mean = 1.0, sd = 1.0, low = -7.0, high = 9.0 }"#, extra).replace("output = \"y\"", &format!("output = \"y\"\n{target}"));
+    write(root, "lin.toml", &text);
     uq_ok(root, &["calibrate", "lin.toml", "--out", "out", "--jobs", "2"]);
     let c = calibration(&root.join("out"));
     // Prior N(1, 1) (its truncation 8 sd out is negligible); likelihood of the experiment's
@@ -57,7 +58,7 @@ fn normal_prior_calibration(root: &Path, extra: &str) -> serde_json::Value {
 #[test]
 fn a_linear_model_with_a_normal_prior_has_the_closed_form_posterior() {
     let root = scratch("calibrate-linear");
-    let c = normal_prior_calibration(&root, "");
+    let c = normal_prior_calibration(&root, "", "u_num = 0.3");
     let x = &c["inputs"][0];
     assert!(x["r_hat"].as_f64().unwrap() < 1.05);
     assert!((x["shrinkage"].as_f64().unwrap() - 0.0995).abs() < 0.01);
@@ -67,6 +68,14 @@ fn a_linear_model_with_a_normal_prior_has_the_closed_form_posterior() {
     for f in ["posterior.parquet", "report.md", "report.html", "predictive/summary/summary.json", "round-0/plan.parquet"] {
         assert!(root.join("out").join(f).is_file(), "{f}");
     }
+    // The given u_num is in the check's V&V 20 statement: u_val = sqrt(u_num^2 + u_input^2 +
+    // u_D^2), u_D = 2 / sqrt(100); the design rounds are not validated against it.
+    let p = &c["predictive"];
+    let f = |k: &str| p[k].as_f64().unwrap_or_else(|| panic!("{k}: {p}"));
+    assert_eq!((f("u_num"), f("u_D")), (0.3, 0.2), "{p}");
+    assert!((f("u_val") - (0.09 + f("u_input").powi(2) + 0.04).sqrt()).abs() < 1e-12, "{p}");
+    assert!(std::fs::read_to_string(root.join("out/report.md")).unwrap().contains("u_num 0.3"));
+    assert!(!std::fs::read_to_string(root.join("out/round-0.toml")).unwrap().contains("u_num"));
 }
 
 #[test]
@@ -76,7 +85,7 @@ fn a_nuisance_read_as_noise_leaves_the_posterior_and_joins_the_noise() {
     // surrogate's own uncertainty in m, about 0.31 / sqrt(100) = 0.03 in y (0.015 in theta, at
     // the 100 runs it converges with), widens it by about 1 %. Within 5 %, as above.
     let root = scratch("calibrate-as-noise");
-    let c = normal_prior_calibration(&root, "[surrogate]\nas_noise = [\"x2\"]");
+    let c = normal_prior_calibration(&root, "[surrogate]\nas_noise = [\"x2\"]", "");
     assert_eq!(c["surrogate"]["inputs"], serde_json::json!(["x1"]));
     // The noise is the placement's 0.1 and x2's uniform spread, sqrt(0.01 + 1/12) = 0.306: a
     // noise sd from 100 runs has a relative standard error of 1 / sqrt(200) = 7 %; within 15 %.
@@ -207,6 +216,8 @@ fn bad_calibration_files_are_refused_before_any_run() {
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx1 = 0.5\n", "condition", "leave at least one free"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "[surrogate]\nas_noise = [\"b1\"]"), "surrogate.as_noise", "\"b1\" is not a drawn nuisance input"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "[surrogate]\nas_noise = [\"x1\"]"), "surrogate.as_noise", "\"x1\" is not a drawn nuisance input"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("output = \"y\"", "output = \"y\"\nu_num = -0.1"), "target.u_num", "outside the allowed range [0, inf)"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("output = \"y\"", "output = \"y\"\nu_num = { from = [\"results/none\"] }"), "target.u_num.from", "\"results/none\" is not a results folder"),
     ];
     for (k, (text, field, piece)) in cases.iter().enumerate() {
         let name = format!("bad{k}.toml");

@@ -61,7 +61,7 @@ fn predictive(c: &Calibration) -> Result<Value> {
         "distribution": dist,
         "mean_diff_sd": v["mean_diff_sd"], "mean_diff_sd_lo": v["mean_diff_sd_lo"], "mean_diff_sd_hi": v["mean_diff_sd_hi"],
         "area_metric": v["area_metric"], "area_metric_lo": v["area_metric_lo"], "area_metric_hi": v["area_metric_hi"],
-        "E": v["E"], "u_val": v["u_val"], "u_input": v["u_input"], "u_D": v["u_D"], "S": v["S"], "D": v["D"],
+        "E": v["E"], "u_val": v["u_val"], "u_input": v["u_input"], "u_D": v["u_D"], "u_num": v["u_num"], "u_num_source": v["u_num_source"], "S": v["S"], "D": v["D"],
     }))
 }
 
@@ -242,8 +242,13 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
             vec!["calibrated model".into(), p["n_ok"].to_string(), h("min"), h("max"), h("mean"), h("sd")],
         ],
     ));
+    let u_num = match (p["u_num"].as_f64(), p["u_num_source"].as_str()) {
+        (Some(u), Some(src)) => format!("u_num {} from {src}", num(u)),
+        (Some(u), None) => format!("u_num {}", num(u)),
+        _ => "u_num not included: `[target] u_num` gives it".into(),
+    };
     doc.push(Paragraph(format!(
-        "(S - D) / sd_D = {} [{}, {}]; area metric {} [{}, {}]; V&V 20: E = S - D = {} against u_val = {} (u_input {}, u_D {}, u_num not included).",
+        "(S - D) / sd_D = {} [{}, {}]; area metric {} [{}, {}]; V&V 20: E = S - D = {} against u_val = {} (u_input {}, u_D {}, {u_num}).",
         g("mean_diff_sd"), g("mean_diff_sd_lo"), g("mean_diff_sd_hi"), g("area_metric"), g("area_metric_lo"), g("area_metric_hi"), g("E"), g("u_val"), g("u_input"), g("u_D")
     )));
     doc.push(Heading(2, "Figures".into()));

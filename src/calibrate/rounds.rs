@@ -98,6 +98,11 @@ pub fn study_text(spec: &CalibrationSpec, round: Round, points: Option<&[Vec<f64
     let mut validation = toml::Table::new();
     validation.insert("output".into(), spec.target.output.clone().into());
     validation.insert("experiment".into(), experiment.into());
+    // V&V 20 is a statement about the calibrated model: the design rounds, spread over the
+    // prior, compare with the experiment only in passing
+    if let (Round::Predictive, Some(u)) = (round, &spec.target.u_num) {
+        validation.insert("u_num".into(), u.clone());
+    }
     doc.insert("validation".into(), validation.into());
     let what = match round {
         Round::Design(0) => "round 0: the calibrated inputs from their priors".to_string(),

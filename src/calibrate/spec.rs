@@ -56,6 +56,9 @@ pub struct Target {
     pub experiment: Figures,
     /// The experiment's sd is a target as well as its mean.
     pub sd: bool,
+    /// The numerical uncertainty of the output for the predictive check's V&V 20 statement, as
+    /// written (any form `[validation] u_num` takes); `None`: the statement goes without it.
+    pub u_num: Option<toml::Value>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,7 +95,7 @@ pub struct CalibrationSpec {
 }
 
 const TOP_KEYS: [&str; 12] = ["name", "model", "scene", "seed", "dynamic_exceeds_static", "calibrate", "inputs", "target", "rounds", "condition", "surrogate", "claim_chunk"];
-const TARGET_KEYS: [&str; 3] = ["output", "experiment", "sd"];
+const TARGET_KEYS: [&str; 4] = ["output", "experiment", "sd", "u_num"];
 const ROUND_KEYS: [&str; 5] = ["max_rounds", "runs_per_round", "replicates", "tolerance", "predictive_runs"];
 
 impl CalibrationSpec {
@@ -195,6 +198,15 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
     if experiment.n.is_none_or(|n| n < 2) {
         return Err(InputError::new("target.experiment.n", "the experiment's number of trials (at least 2) is needed: its mean's standard error is sd / sqrt(n)"));
     }
+    let u_num = t.get("u_num").cloned();
+    if let Some(v) = &u_num {
+        // read when the predictive check is summarized, hours later: its folders must be there now
+        if let (_, Some(from)) = crate::study::validation::u_num(v, "target.u_num")?
+            && let Some(f) = from.folders.iter().find(|f| !Path::new(f).join(crate::results::STUDY_FILE).is_file())
+        {
+            return Err(InputError::new("target.u_num.from", format!("{f:?} is not a results folder (no {} in it, relative to the current directory)", crate::results::STUDY_FILE)));
+        }
+    }
 
     let r = match doc.get("rounds") {
         Some(toml::Value::Table(r)) => r.clone(),
@@ -260,7 +272,7 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
         friction_policy,
         calibrated,
         inputs,
-        target: Target { output, experiment, sd },
+        target: Target { output, experiment, sd, u_num },
         rounds,
         condition,
         as_noise,

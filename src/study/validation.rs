@@ -131,8 +131,8 @@ fn parse(value: &toml::Value) -> Result<ValidationSpec, InputError> {
         Some(v) => return Err(InputError::new("validation.assume", format!("{v} is not allowed: use \"normal\" or \"truncated_normal\""))),
     };
     let (u_num, u_num_from) = match table.get("u_num") {
-        Some(toml::Value::Table(t)) if t.contains_key("from") => (None, Some(parse_u_num_from(t)?)),
-        other => (other.map(parse_u_num).transpose()?, None),
+        Some(v) => u_num(v, "validation.u_num")?,
+        None => (None, None),
     };
     let outputs = match table.get("outputs") {
         None => None,
@@ -152,8 +152,16 @@ pub(crate) fn unknown(field: &str, key: &str, allowed: &[&str]) -> InputError {
     InputError::new(format!("{field}.{key}"), format!("unknown key{hint}; allowed: {}", allowed.join(", ")))
 }
 
-fn parse_u_num_from(t: &toml::Table) -> Result<UnumFrom, InputError> {
-    let field = "validation.u_num";
+/// A `u_num` value in any of its forms (a number, `{ value, source }`, `{ from, level }`), at
+/// `field`: a value, or where it is to be read from.
+pub(crate) fn u_num(v: &toml::Value, field: &str) -> Result<(Option<Unum>, Option<UnumFrom>), InputError> {
+    match v {
+        toml::Value::Table(t) if t.contains_key("from") => Ok((None, Some(parse_u_num_from(t, field)?))),
+        other => Ok((Some(parse_u_num(other, field)?), None)),
+    }
+}
+
+fn parse_u_num_from(t: &toml::Table, field: &str) -> Result<UnumFrom, InputError> {
     if let Some(k) = t.keys().find(|k| *k != "from" && *k != "level") {
         return Err(unknown(field, k, &["from", "level"]));
     }
@@ -179,8 +187,7 @@ fn parse_u_num_from(t: &toml::Table) -> Result<UnumFrom, InputError> {
     Ok(UnumFrom { folders, levels })
 }
 
-fn parse_u_num(v: &toml::Value) -> Result<Unum, InputError> {
-    let field = "validation.u_num";
+fn parse_u_num(v: &toml::Value, field: &str) -> Result<Unum, InputError> {
     let (value, source) = match v {
         toml::Value::Table(t) => {
             for key in t.keys() {
