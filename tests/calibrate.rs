@@ -1,7 +1,8 @@
 //! `uq calibrate` against closed forms: a linear model with noise and a normal prior has a normal
 //! posterior, the same when its nuisance is read as noise; a model that identifies only a sum
 //! shows the ridge; a prior that excludes the truth says so; a stopped calibration resumes to
-//! the same posterior bit for bit; bad files are refused before any run.
+//! the same posterior bit for bit, and one stopped before its predictive check reports the
+//! posterior it ends with; bad files are refused before any run.
 
 mod runner_support;
 use runner_support::*;
@@ -190,13 +191,45 @@ fn a_stopped_calibration_resumes_to_the_same_posterior_bit_for_bit() {
         child.kill().unwrap();
         child.wait().unwrap();
     }
-    assert!(!root.join("stopped/posterior.parquet").exists(), "it was stopped before the end");
+    // The report of the rounds finished before the kills, if any finished.
+    if root.join("stopped/calibration.json").exists() {
+        let partial = calibration(&root.join("stopped"));
+        assert!(partial["predictive"].is_null() && partial["complete"] == false, "it was stopped before the end");
+    }
     uq_ok(&root, &["calibrate", "lin.toml", "--out", "stopped", "--jobs", "1"]);
     let bytes = |d: &str| std::fs::read(root.join(d).join("posterior.parquet")).unwrap();
     assert_eq!(bytes("whole"), bytes("stopped"), "the same posterior draws");
     let (a, b) = (calibration(&root.join("whole")), calibration(&root.join("stopped")));
     assert_eq!(a["inputs"], b["inputs"]);
     assert_eq!(a["path"], b["path"]);
+}
+
+#[test]
+fn a_calibration_stopped_in_its_predictive_check_reports_its_final_posterior() {
+    let root = scratch("calibrate-interim");
+    write(&root, "lin.toml", &linear(r#"{ prior = "uniform", low = 0.0, high = 3.0 }"#, ""));
+    uq_ok(&root, &["calibrate", "lin.toml", "--out", "whole", "--jobs", "2"]);
+    let whole = calibration(&root.join("whole"));
+    let design_runs = whole["n_runs"].as_u64().unwrap();
+    // The design rounds and 3 of the predictive check's 10 runs, then a stop.
+    let out = uq_ok(&root, &["calibrate", "lin.toml", "--out", "part", "--jobs", "2", "--max-runs", &(design_runs + 3).to_string()]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("part/report.md"), "the stop names the report so far");
+    assert_eq!(all_rows(&root.join("part/predictive")).len(), 3);
+    let part = calibration(&root.join("part"));
+    assert!(part["predictive"].is_null() && part["complete"] == false);
+    for key in ["inputs", "path", "correlation", "converged", "surrogate", "n_runs"] {
+        assert_eq!(part[key], whole[key], "{key}: the posterior of the last design round is the final one");
+    }
+    let bytes = |d: &str| std::fs::read(root.join(d).join("posterior.parquet")).unwrap();
+    assert_eq!(bytes("whole"), bytes("part"));
+    let report = std::fs::read_to_string(root.join("part/report.md")).unwrap();
+    assert!(report.contains("Not run yet") && report.contains("10 runs at draws"), "{report}");
+    uq_ok(&root, &["calibrate", "lin.toml", "--out", "part", "--jobs", "2"]);
+    let done = calibration(&root.join("part"));
+    assert_eq!(done["complete"], true);
+    assert_eq!(done["predictive"]["n_ok"], 10);
+    assert_eq!(done["predictive"]["distribution"], whole["predictive"]["distribution"]);
+    assert_eq!(done["inputs"], whole["inputs"]);
 }
 
 #[test]

@@ -62,7 +62,8 @@ pub struct Conditional {
     pub summary: Summary,
 }
 
-/// What a finished calibration holds.
+/// A calibration as far as it has gone: the rounds so far and the posterior after the last of
+/// them; `predictive` is set once the predictive check's runs are all recorded.
 pub struct Calibration {
     pub spec: CalibrationSpec,
     pub dir: PathBuf,
@@ -71,13 +72,14 @@ pub struct Calibration {
     pub emulator: Emulator,
     pub posterior: Posterior,
     pub conditional: Option<Conditional>,
-    pub predictive: PathBuf,
+    pub predictive: Option<PathBuf>,
 }
 
 /// How `uq calibrate` ended.
 pub enum Outcome {
     Done(Box<Calibration>),
-    /// Stopped (Ctrl-C, a time limit) inside `folder`; run again to continue.
+    /// Stopped (Ctrl-C, `max_runs`) inside `folder`; run again to continue. The report of the
+    /// rounds finished so far, if any, is written.
     Stopped { folder: PathBuf },
 }
 
@@ -85,22 +87,25 @@ pub fn priors(spec: &CalibrationSpec) -> Vec<Prior> {
     spec.calibrated.iter().map(|c| c.prior).collect()
 }
 
-/// Runs (or continues) the calibration of `spec` in `dir`.
+/// Runs (or continues) the calibration of `spec` in `dir`. The report is rewritten after every
+/// round, so a calibration stopped on its way shows the posterior it has reached; `run.max_runs`
+/// counts the runs started over all its rounds.
 pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &AtomicBool, log: &mut dyn FnMut(&str)) -> Result<Outcome> {
     freeze(spec, dir)?;
     let priors = priors(spec);
+    let mut budget = Budget { opts: run.clone(), left: run.max_runs };
     let mut history: Vec<RoundPosterior> = Vec::new();
     let mut folders: Vec<(String, Results)> = Vec::new();
-    let mut last: Option<(Emulator, Posterior)> = None;
+    let mut last: Option<Calibration> = None;
     let mut converged = false;
     for k in 0..spec.rounds.max_rounds {
         let round = Round::Design(k);
         let points = match &last {
             None => None,
-            Some((_, post)) => Some(next_round_design(&priors, &post.samples, spec.rounds.runs_per_round / spec.rounds.replicates, derive_seed(spec.seed, stream::DESIGN, k as u64))?),
+            Some(c) => Some(next_round_design(&priors, &c.posterior.samples, spec.rounds.runs_per_round / spec.rounds.replicates, derive_seed(spec.seed, stream::DESIGN, k as u64))?),
         };
         let folder = round.folder();
-        if !run_round(spec, dir, round, points.as_deref(), run, cancel, log)? {
+        if !run_round(spec, dir, round, points.as_deref(), &mut budget, cancel, log)? {
             return Ok(Outcome::Stopped { folder: dir.join(&folder) });
         }
         folders.push((folder.clone(), Results::read(&dir.join(&folder))?));
@@ -118,22 +123,32 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
         let line: Vec<String> = spec.calibrated.iter().zip(&summary.marginals).map(|(c, m)| format!("{} {:.4} (sd {:.4})", c.name, m.post_mean, m.post_sd)).collect();
         log(&format!("round {k}: {} runs in all; posterior {}{}", emulator.runs.len(), line.join(", "), if converged { "; converged" } else { "" }));
         history.push(RoundPosterior { round: k, n_runs: emulator.runs.len(), summary, shifts });
-        last = Some((emulator, post));
+        // One seed for every round's conditional posterior, so the last round's is the one a
+        // calibration computes at its end however often it was stopped.
+        let conditional = conditional(spec, &emulator, derive_seed(spec.seed, stream::SAMPLER, u64::MAX))?;
+        let c = Calibration { spec: spec.clone(), dir: dir.to_path_buf(), rounds: history.clone(), converged, emulator, posterior: post, conditional, predictive: None };
+        report::write(&c)?;
+        last = Some(c);
         if converged {
             break;
         }
     }
-    let (emulator, posterior) = last.expect("max_rounds >= 1");
-    let points = next_round_design(&priors, &posterior.samples, spec.rounds.predictive_runs, derive_seed(spec.seed, stream::DESIGN, u64::MAX))?;
-    if !run_round(spec, dir, Round::Predictive, Some(&points), run, cancel, log)? {
+    let mut c = last.expect("max_rounds >= 1");
+    let points = next_round_design(&priors, &c.posterior.samples, spec.rounds.predictive_runs, derive_seed(spec.seed, stream::DESIGN, u64::MAX))?;
+    if !run_round(spec, dir, Round::Predictive, Some(&points), &mut budget, cancel, log)? {
         return Ok(Outcome::Stopped { folder: dir.join(Round::Predictive.folder()) });
     }
     let predictive = dir.join(Round::Predictive.folder());
     crate::summary::summarize_to_folder(&predictive, &crate::summary::Options::default())?;
-    let conditional = conditional(spec, &emulator, derive_seed(spec.seed, stream::SAMPLER, u64::MAX))?;
-    let c = Calibration { spec: spec.clone(), dir: dir.to_path_buf(), rounds: history, converged, emulator, posterior, conditional, predictive };
+    c.predictive = Some(predictive);
     report::write(&c)?;
     Ok(Outcome::Done(Box::new(c)))
+}
+
+/// The run options of the rounds, with what is left of `max_runs` over all of them.
+struct Budget {
+    opts: RunOptions,
+    left: Option<u64>,
 }
 
 /// The log-likelihood of the calibrated inputs `theta` (in the calibrated inputs' order) on the
@@ -211,7 +226,7 @@ fn freeze(spec: &CalibrationSpec, dir: &Path) -> Result<()> {
 }
 
 /// Writes, plans and runs one round; `false` when it was stopped before all its runs finished.
-fn run_round(spec: &CalibrationSpec, dir: &Path, round: Round, points: Option<&[Vec<f64>]>, run: &RunOptions, cancel: &AtomicBool, log: &mut dyn FnMut(&str)) -> Result<bool> {
+fn run_round(spec: &CalibrationSpec, dir: &Path, round: Round, points: Option<&[Vec<f64>]>, budget: &mut Budget, cancel: &AtomicBool, log: &mut dyn FnMut(&str)) -> Result<bool> {
     let text = rounds::study_text(spec, round, points);
     let file = dir.join(format!("{}.toml", round.folder()));
     match std::fs::read_to_string(&file) {
@@ -223,7 +238,10 @@ fn run_round(spec: &CalibrationSpec, dir: &Path, round: Round, points: Option<&[
     let plan = Plan::new(&study).map_err(|e| study.locate(e))?;
     let folder = dir.join(round.folder());
     crate::results::write_plan(&study, &plan, &folder)?;
-    let report = crate::runner::run(&folder, run, cancel)?;
+    let report = crate::runner::run(&folder, &RunOptions { max_runs: budget.left, ..budget.opts.clone() }, cancel)?;
+    if let Some(left) = &mut budget.left {
+        *left = left.saturating_sub(report.counts.finished_here);
+    }
     if !report.complete() {
         log(&format!("{}: stopped with {} of {} runs recorded; run `uq calibrate` again to continue", round.folder(), report.counts.ok + report.counts.failed, report.counts.total));
         return Ok(false);

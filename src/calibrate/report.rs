@@ -1,6 +1,8 @@
 //! What a calibration writes beside its rounds: `posterior.parquet` (the final posterior's
 //! draws), `calibration.json` and `report.md` / `report.html` with their figures (marginals,
 //! pairs, the posterior's path over the rounds, and the predictive check against the experiment).
+//! They are written after every round; until the predictive check's runs are all recorded its
+//! entry is `null` and the report says it is still to come.
 
 use super::{Calibration, priors};
 use crate::plot::chart::{Marker, Scale};
@@ -50,13 +52,14 @@ fn posterior_table(c: &Calibration) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// The predictive check's headline numbers, from its own summary.
+/// The predictive check's headline numbers, from its own summary (`null` before it has run).
 fn predictive(c: &Calibration) -> Result<Value> {
-    let summary: Value = serde_json::from_slice(&std::fs::read(c.predictive.join("summary/summary.json"))?)?;
+    let Some(folder) = &c.predictive else { return Ok(Value::Null) };
+    let summary: Value = serde_json::from_slice(&std::fs::read(folder.join("summary/summary.json"))?)?;
     let v = &summary["validation"];
     let dist = summary["distribution"][c.spec.target.output.as_str()].clone();
     Ok(json!({
-        "folder": c.predictive.display().to_string(),
+        "folder": folder.display().to_string(),
         "n_ok": summary["n_ok"], "n_runs": summary["n_runs"],
         "distribution": dist,
         "mean_diff_sd": v["mean_diff_sd"], "mean_diff_sd_lo": v["mean_diff_sd_lo"], "mean_diff_sd_hi": v["mean_diff_sd_hi"],
@@ -100,6 +103,7 @@ pub fn headline(c: &Calibration) -> Result<Value> {
         "rounds": c.rounds.len(),
         "n_runs": last.n_runs,
         "converged": c.converged,
+        "complete": c.predictive.is_some(),
         "tolerance": c.spec.rounds.tolerance,
         "inputs": inputs,
         "correlation": last.summary.correlation,
@@ -165,8 +169,8 @@ fn figures(c: &Calibration) -> Vec<Figure> {
             out.push(Figure { file: format!("pair_{}_{}.svg", slug(a), slug(b)), caption: format!("Joint posterior of `{a}` and `{b}`"), svg });
         }
     }
-    let cdf = c.predictive.join("summary/figures").join(format!("cdf_{}.svg", slug(&c.spec.target.output)));
-    if let Ok(svg) = std::fs::read_to_string(&cdf) {
+    let cdf = c.predictive.as_ref().map(|p| p.join("summary/figures").join(format!("cdf_{}.svg", slug(&c.spec.target.output))));
+    if let Some(svg) = cdf.and_then(|f| std::fs::read_to_string(f).ok()) {
         out.push(Figure { file: format!("predictive_cdf_{}.svg", slug(&c.spec.target.output)), caption: "The predictive check's runs against the experiment".into(), svg });
     }
     out
@@ -187,7 +191,11 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
             if t.sd { format!(" and its sd ({})", num(t.experiment.sd)) } else { String::new() },
             c.rounds.len(),
             json["n_runs"],
-            if c.converged { format!("converged (no posterior mean or sd moved more than {} of its prior's width in the last round)", c.spec.rounds.tolerance) } else { format!("not converged within {} rounds", c.spec.rounds.max_rounds) }
+            match (c.converged, c.predictive.is_some() || c.rounds.len() == c.spec.rounds.max_rounds) {
+                (true, _) => format!("converged (no posterior mean or sd moved more than {} of its prior's width in the last round)", c.spec.rounds.tolerance),
+                (false, true) => format!("not converged within {} rounds", c.spec.rounds.max_rounds),
+                (false, false) => format!("not converged yet (at most {} rounds)", c.spec.rounds.max_rounds),
+            }
         )),
         Heading(2, "Posterior".into()),
     ];
@@ -229,12 +237,29 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
             .collect();
         doc.push(Table(["input", "mean", "sd", "90 % interval", "sd / prior sd", "R-hat"].map(String::from).to_vec(), rows));
     }
-    let p = &json["predictive"];
+    doc.push(Heading(2, "Predictive check".into()));
+    match &c.predictive {
+        Some(folder) => predictive_section(&mut doc, c, folder, &json["predictive"]),
+        None => doc.push(Paragraph(format!(
+            "Not run yet: this is the calibration as it stands after round {}. `uq calibrate` again continues it; the predictive check, {} runs at draws from the last round's posterior in `{}`, follows the last round.",
+            c.rounds.len() - 1,
+            c.spec.rounds.predictive_runs,
+            c.dir.join(super::rounds::Round::Predictive.folder()).display()
+        ))),
+    }
+    doc.push(Heading(2, "Figures".into()));
+    doc.extend((0..figures.len()).map(Figure));
+    doc.push(Paragraph(format!("Made by `uq calibrate` ({}).", crate::CODE_VERSION)));
+    doc
+}
+
+fn predictive_section(doc: &mut Vec<Block>, c: &Calibration, folder: &std::path::Path, p: &Value) {
+    use Block::*;
+    let t = &c.spec.target;
     let g = |k: &str| num(p[k].as_f64().unwrap_or(f64::NAN));
     let dist = &p["distribution"];
     let h = |k: &str| num(dist[k].as_f64().unwrap_or(f64::NAN));
-    doc.push(Heading(2, "Predictive check".into()));
-    doc.push(Paragraph(format!("{} runs at draws from the final posterior (`{}`), against the experiment:", p["n_ok"], c.predictive.display())));
+    doc.push(Paragraph(format!("{} runs at draws from the final posterior (`{}`), against the experiment:", p["n_ok"], folder.display())));
     doc.push(Table(
         ["", "n", "min", "max", "mean", "sd"].map(String::from).to_vec(),
         vec![
@@ -251,8 +276,4 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
         "(S - D) / sd_D = {} [{}, {}]; area metric {} [{}, {}]; V&V 20: E = S - D = {} against u_val = {} (u_input {}, u_D {}, {u_num}).",
         g("mean_diff_sd"), g("mean_diff_sd_lo"), g("mean_diff_sd_hi"), g("area_metric"), g("area_metric_lo"), g("area_metric_hi"), g("E"), g("u_val"), g("u_input"), g("u_D")
     )));
-    doc.push(Heading(2, "Figures".into()));
-    doc.extend((0..figures.len()).map(Figure));
-    doc.push(Paragraph(format!("Made by `uq calibrate` ({}).", crate::CODE_VERSION)));
-    doc
 }

@@ -1,4 +1,4 @@
-//! `uq calibrate FILE [--out DIR] [--jobs N]`: calibrate inputs against an experiment in rounds
+//! `uq calibrate FILE [--out DIR] [--jobs N] [--max-runs K]`: calibrate inputs against an experiment in rounds
 //! of runs (the library's `calibrate` does the work; this is the shell: files, Ctrl-C, output).
 
 use crate::calibrate::{self, Outcome, spec::CalibrationSpec};
@@ -16,6 +16,10 @@ pub struct Args {
     /// Worker threads for the rounds' runs (default: all cores).
     #[arg(long, short)]
     pub jobs: Option<usize>,
+    /// Start at most K runs over all rounds, then stop (a time-boxed job's share of a long
+    /// calibration; the report so far is written).
+    #[arg(long, value_name = "K")]
+    pub max_runs: Option<u64>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -26,11 +30,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(j) = args.jobs {
         opts.jobs = j.max(1);
     }
+    opts.max_runs = args.max_runs;
     let mut log = |line: &str| println!("{line}");
     match calibrate::calibrate(&spec, &dir, &opts, &cancel, &mut log)? {
         Outcome::Stopped { folder } => {
+            if dir.join("calibration.json").exists() {
+                println!("the posterior so far: {}/report.md", dir.display());
+            }
             println!("stopped in {}; `uq calibrate {}` continues", folder.display(), args.file.display());
-            Ok(ExitCode::from(130))
+            Ok(ExitCode::from(if cancel.load(std::sync::atomic::Ordering::Relaxed) { 130 } else { 0 }))
         }
         Outcome::Done(c) => {
             println!("wrote {}/ (calibration.json, posterior.parquet, report.md, report.html)", c.dir.display());
