@@ -95,6 +95,30 @@ fn a_nuisance_read_as_noise_leaves_the_posterior_and_joins_the_noise() {
 }
 
 #[test]
+fn a_nuisance_held_at_a_value_gives_the_conditional_closed_form() {
+    let root = scratch("calibrate-held-nuisance");
+    let text = linear(r#"{ prior = "uniform", low = 0.0, high = 3.0 }"#, "") + "[[condition]]\nx2 = 0.9\n[[condition]]\nx2 = 0.1\n";
+    write(&root, "lin.toml", &text);
+    uq_ok(&root, &["calibrate", "lin.toml", "--out", "out", "--jobs", "2"]);
+    let c = calibration(&root.join("out"));
+    // With the nuisance x2 known, m = 2 theta + x2 and the experiment's mean 3.5 (standard error
+    // 0.2) gives theta ~ N((3.5 - x2) / 2, 0.1^2), 13 sd inside the prior [0, 3]: 1.3 at
+    // x2 = 0.9, 1.7 at 0.1, against 1.5 with x2 averaged over U(0, 1). 5 %, as the closed-form
+    // posterior above.
+    for (k, (x2, mean)) in [(0.9, 1.3), (0.1, 1.7)].into_iter().enumerate() {
+        let cond = &c["conditionals"][k];
+        assert_eq!(cond["given"]["x2"].as_f64(), Some(x2), "{cond}");
+        let x = &cond["inputs"][0];
+        let (m, sd) = (x["post_mean"].as_f64().unwrap(), x["post_sd"].as_f64().unwrap());
+        assert!((m / mean - 1.0).abs() < 0.05 && (sd / 0.1 - 1.0).abs() < 0.05, "given x2 = {x2}: {m} (sd {sd})");
+    }
+    let m = c["inputs"][0]["post_mean"].as_f64().unwrap();
+    assert!((m / 1.5 - 1.0).abs() < 0.05, "x2 averaged: {m}");
+    let report = std::fs::read_to_string(root.join("out/report.md")).unwrap();
+    assert!(report.contains("## Given `x2` = 0.9") && report.contains("## Given `x2` = 0.1"), "{report}");
+}
+
+#[test]
 fn two_inputs_identified_only_as_a_sum_show_the_ridge() {
     let root = scratch("calibrate-ridge");
     let text = linear(r#"{ prior = "uniform", low = 0.0, high = 2.0 }"#, "")
@@ -116,7 +140,7 @@ fn two_inputs_identified_only_as_a_sum_show_the_ridge() {
     // Held at x2 = 0.5, x1 is N(1.5, 0.2) cut to the prior's [0, 2], 2.5 sd above the mean:
     // mean 1.5 - 0.2 phi(2.5) / Phi(2.5) = 1.4965, sd 0.2 sqrt(1 - 2.5 x 0.0176 - 0.0176^2) =
     // 0.1955. Within 5 %, as the closed-form posterior above.
-    let k = &c["conditional"];
+    let k = &c["conditionals"][0];
     assert_eq!(k["given"]["x2"].as_f64(), Some(0.5), "{k}");
     let x = &k["inputs"][0];
     assert_eq!(x["name"], "x1");
@@ -245,7 +269,11 @@ fn bad_calibration_files_are_refused_before_any_run() {
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("runs_per_round = 50", "runs_per_round = 7"), "rounds.runs_per_round", "[8, inf) for 2 varied inputs"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "").replace("runs_per_round = 50", "runs_per_round = 50\nreplicates = 3"), "rounds.replicates", "does not divide"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx1 = 1.5\n", "condition.x1", "outside the allowed range [0, 1]"),
-        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx2 = 0.5\n", "condition.x2", "not a calibrated input"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx7 = 0.5\n", "condition.x7", "is not a calibrated input or an input of [inputs]"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nb1 = 0.5\n", "condition.b1", "is not drawn"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx2 = 1.5\n", "condition.x2", "outside the allowed range [0, 1]: its distribution's support"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "[surrogate]\nas_noise = [\"x2\"]") + "[condition]\nx2 = 0.5\n", "condition.x2", "is read as noise"),
+        (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[[condition]]\nx2 = 0.5\n[[condition]]\nx1 = 1.5\n", "condition[1].x1", "outside the allowed range [0, 1]"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "") + "[condition]\nx1 = 0.5\n", "condition", "leave at least one free"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "[surrogate]\nas_noise = [\"b1\"]"), "surrogate.as_noise", "\"b1\" is not a drawn nuisance input"),
         (linear(r#"{ prior = "uniform", low = 0.0, high = 1.0 }"#, "[surrogate]\nas_noise = [\"x1\"]"), "surrogate.as_noise", "\"x1\" is not a drawn nuisance input"),

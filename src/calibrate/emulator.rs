@@ -113,8 +113,26 @@ impl Emulator {
     /// The mean over the nuisance, its uncertainty and the spread of single runs at `theta` (the
     /// calibrated inputs' own values).
     pub fn at(&self, theta: &[f64]) -> AtTheta {
+        self.at_given(theta, &[])
+    }
+
+    /// As [`Emulator::at`] with the nuisance columns of `held` (column index, own value) held at
+    /// their values in every nuisance point.
+    pub fn at_given(&self, theta: &[f64], held: &[(usize, f64)]) -> AtTheta {
         let t: Vec<f64> = theta.iter().zip(&self.ranges).map(|(v, (lo, hi))| scale(*v, *lo, *hi)).collect();
-        let points: Vec<f64> = self.nuisance.iter().flat_map(|phi| t.iter().chain(phi).copied()).collect();
+        let offset = t.len();
+        let held: Vec<(usize, f64)> = held.iter().map(|&(j, v)| (j - offset, scale(v, self.ranges[j].0, self.ranges[j].1))).collect();
+        let points: Vec<f64> = self
+            .nuisance
+            .iter()
+            .flat_map(|phi| {
+                let mut phi = phi.clone();
+                for &(k, u) in &held {
+                    phi[k] = u;
+                }
+                t.iter().copied().chain(phi).collect::<Vec<f64>>()
+            })
+            .collect();
         let post = self.gp.posterior(&points);
         let k = self.nuisance.len() as f64;
         let mean = post.mean.iter().sum::<f64>() / k;

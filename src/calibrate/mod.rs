@@ -53,9 +53,9 @@ pub struct RoundPosterior {
     pub shifts: Option<Vec<(f64, f64)>>,
 }
 
-/// The posterior of the free calibrated inputs with the others held (`[condition]`).
+/// The posterior of the free calibrated inputs with some inputs held (a `[condition]`).
 pub struct Conditional {
-    /// The held inputs and their values.
+    /// The held inputs (calibrated, then nuisance) and their values.
     pub given: Vec<(String, f64)>,
     /// The free inputs, in the calibrated inputs' order.
     pub free: Vec<String>,
@@ -71,7 +71,7 @@ pub struct Calibration {
     pub converged: bool,
     pub emulator: Emulator,
     pub posterior: Posterior,
-    pub conditional: Option<Conditional>,
+    pub conditionals: Vec<Conditional>,
     pub predictive: Option<PathBuf>,
 }
 
@@ -123,10 +123,8 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
         let line: Vec<String> = spec.calibrated.iter().zip(&summary.marginals).map(|(c, m)| format!("{} {:.4} (sd {:.4})", c.name, m.post_mean, m.post_sd)).collect();
         log(&format!("round {k}: {} runs in all; posterior {}{}", emulator.runs.len(), line.join(", "), if converged { "; converged" } else { "" }));
         history.push(RoundPosterior { round: k, n_runs: emulator.runs.len(), summary, shifts });
-        // One seed for every round's conditional posterior, so the last round's is the one a
-        // calibration computes at its end however often it was stopped.
-        let conditional = conditional(spec, &emulator, derive_seed(spec.seed, stream::SAMPLER, u64::MAX))?;
-        let c = Calibration { spec: spec.clone(), dir: dir.to_path_buf(), rounds: history.clone(), converged, emulator, posterior: post, conditional, predictive: None };
+        let conditionals = conditionals(spec, &emulator)?;
+        let c = Calibration { spec: spec.clone(), dir: dir.to_path_buf(), rounds: history.clone(), converged, emulator, posterior: post, conditionals, predictive: None };
         report::write(&c)?;
         last = Some(c);
         if converged {
@@ -152,14 +150,14 @@ struct Budget {
 }
 
 /// The log-likelihood of the calibrated inputs `theta` (in the calibrated inputs' order) on the
-/// emulator.
-fn log_likelihood<'a>(spec: &CalibrationSpec, emulator: &'a Emulator) -> impl Fn(&[f64]) -> f64 + 'a {
+/// emulator, with the nuisance columns of `held` at their values.
+fn log_likelihood<'a>(spec: &CalibrationSpec, emulator: &'a Emulator, held: Vec<(usize, f64)>) -> impl Fn(&[f64]) -> f64 + 'a {
     let e = &spec.target.experiment;
     let n = e.n.expect("checked when parsed") as usize;
     let mean_target = MeanTarget { mean: e.mean, se: e.sd / (n as f64).sqrt() };
     let sd_target = spec.target.sd.then_some(SdTarget { sd: e.sd, trials: n });
     move |theta: &[f64]| {
-        let at = emulator.at(theta);
+        let at = emulator.at_given(theta, &held);
         let mut ll = mean_log_likelihood(&mean_target, at.mean, at.mean_sd);
         if let Some(t) = &sd_target {
             ll += sd_log_likelihood(t, at.spread, 0.0);
@@ -170,18 +168,26 @@ fn log_likelihood<'a>(spec: &CalibrationSpec, emulator: &'a Emulator) -> impl Fn
 
 /// The posterior of the calibrated inputs on the emulator.
 fn posterior(spec: &CalibrationSpec, emulator: &Emulator, seed: u64) -> Result<Posterior> {
-    Ok(sample_posterior(&priors(spec), log_likelihood(spec, emulator), &SamplerOptions { seed, ..SamplerOptions::default() })?)
+    Ok(sample_posterior(&priors(spec), log_likelihood(spec, emulator, Vec::new()), &SamplerOptions { seed, ..SamplerOptions::default() })?)
 }
 
-/// The posterior of the free calibrated inputs with `[condition]`'s held, on the same emulator.
-fn conditional(spec: &CalibrationSpec, emulator: &Emulator, seed: u64) -> Result<Option<Conditional>> {
-    if spec.condition.is_empty() {
-        return Ok(None);
-    }
-    let held: Vec<Option<f64>> = spec.calibrated.iter().map(|c| spec.condition.iter().find(|(n, _)| *n == c.name).map(|g| g.1)).collect();
+/// The posterior of the free calibrated inputs under each `[condition]`, on the same emulator.
+/// The k-th takes the same seed after every round, so the last round's is the one a calibration
+/// computes at its end however often it was stopped.
+fn conditionals(spec: &CalibrationSpec, emulator: &Emulator) -> Result<Vec<Conditional>> {
+    spec.conditions.iter().enumerate().map(|(k, given)| conditional(spec, emulator, given, derive_seed(spec.seed, stream::SAMPLER, u64::MAX - k as u64))).collect()
+}
+
+fn conditional(spec: &CalibrationSpec, emulator: &Emulator, given: &[(String, f64)], seed: u64) -> Result<Conditional> {
+    let held: Vec<Option<f64>> = spec.calibrated.iter().map(|c| given.iter().find(|(n, _)| *n == c.name).map(|g| g.1)).collect();
     let free: Vec<usize> = (0..held.len()).filter(|&i| held[i].is_none()).collect();
     let priors: Vec<Prior> = free.iter().map(|&i| spec.calibrated[i].prior).collect();
-    let full = log_likelihood(spec, emulator);
+    let nuisance: Vec<(usize, f64)> = given
+        .iter()
+        .filter(|(n, _)| !spec.calibrated.iter().any(|c| c.name == *n))
+        .map(|(n, v)| Ok((emulator.columns.iter().position(|c| c == n).with_context(|| format!("{n} is held by a [condition] but is not an input of the surrogate"))?, *v)))
+        .collect::<Result<_>>()?;
+    let full = log_likelihood(spec, emulator, nuisance);
     let ll = |part: &[f64]| {
         let mut theta: Vec<f64> = held.iter().map(|h| h.unwrap_or(f64::NAN)).collect();
         for (k, &i) in free.iter().enumerate() {
@@ -190,11 +196,7 @@ fn conditional(spec: &CalibrationSpec, emulator: &Emulator, seed: u64) -> Result
         full(&theta)
     };
     let post = sample_posterior(&priors, ll, &SamplerOptions { seed, ..SamplerOptions::default() })?;
-    Ok(Some(Conditional {
-        given: spec.condition.clone(),
-        free: free.iter().map(|&i| spec.calibrated[i].name.clone()).collect(),
-        summary: summarize(&priors, &post)?,
-    }))
+    Ok(Conditional { given: given.to_vec(), free: free.iter().map(|&i| spec.calibrated[i].name.clone()).collect(), summary: summarize(&priors, &post)? })
 }
 
 /// The frozen calibration file and scene: a folder holds one calibration, and a changed file is

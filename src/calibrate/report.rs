@@ -111,7 +111,7 @@ pub fn headline(c: &Calibration) -> Result<Value> {
         "acceptance": c.posterior.acceptance,
         "surrogate": {"inputs": c.emulator.columns, "noise_sd": hp.noise_sd, "signal_sd": hp.signal_sd, "q2_loo": loo.q2, "coverage_95_loo": loo.coverage_95, "loo_points": loo.points, "n_train": c.emulator.gp.n()},
         "path": rounds,
-        "conditional": c.conditional.as_ref().map(|k| {
+        "conditionals": c.conditionals.iter().map(|k| {
             let given: serde_json::Map<String, Value> = k.given.iter().map(|(n, v)| (n.clone(), json!(v))).collect();
             let inputs: Vec<Value> = k
                 .free
@@ -120,7 +120,7 @@ pub fn headline(c: &Calibration) -> Result<Value> {
                 .map(|(n, m)| json!({"name": n, "post_mean": m.post_mean, "post_sd": m.post_sd, "post_q05": m.post_q05, "post_q95": m.post_q95, "shrinkage": m.shrinkage, "r_hat": m.r_hat}))
                 .collect();
             json!({"given": given, "inputs": inputs})
-        }),
+        }).collect::<Vec<Value>>(),
         "predictive": predictive(c)?,
     }))
 }
@@ -222,12 +222,13 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
         num(s["coverage_95_loo"].as_f64().unwrap_or(f64::NAN)),
         num(json["acceptance"].as_f64().unwrap_or(f64::NAN))
     )));
-    if let Some(k) = &c.conditional {
+    for k in &c.conditionals {
         let given: Vec<String> = k.given.iter().map(|(n, v)| format!("`{n}` = {}", num(*v))).collect();
         doc.push(Heading(2, format!("Given {}", given.join(", "))));
         doc.push(Paragraph(format!(
-            "The posterior of the other calibrated inputs with {} held, on the same surrogate and likelihood (no new runs): what the calibration says where that input is known.",
-            given.join(", ")
+            "The posterior of the other calibrated inputs with {} held, on the same surrogate and likelihood (no new runs; any other nuisance still averaged over): what the calibration says where {} known.",
+            given.join(", "),
+            if given.len() == 1 { "that input is" } else { "those inputs are" }
         )));
         let rows = k
             .free

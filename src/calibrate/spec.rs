@@ -29,7 +29,9 @@
 //! predictive_runs = 30              # the final check: real runs at posterior draws
 //!
 //! [condition.box]                   # optional: also the posterior of the other calibrated
-//! width = 0.025                     # inputs with these held, on the same surrogate
+//! width = 0.025                     # inputs with these held, on the same surrogate; held
+//!                                   # values may be of calibrated inputs or of nuisance inputs
+//!                                   # the surrogate is over ([[condition]]: several, each its own)
 //!
 //! [surrogate]                       # optional: drawn nuisance inputs the surrogate leaves out,
 //! as_noise = ["pp.restitution"]     # their effect read as part of its noise
@@ -86,9 +88,10 @@ pub struct CalibrationSpec {
     pub inputs: toml::Table,
     pub target: Target,
     pub rounds: Rounds,
-    /// Calibrated inputs held at a value for a second, conditional posterior of the others
-    /// (`[condition]`), in the calibrated inputs' order.
-    pub condition: Vec<(String, f64)>,
+    /// Each `[condition]` (one table, or several as `[[condition]]`): inputs held at a value for
+    /// a conditional posterior of the free calibrated inputs; the held calibrated inputs first
+    /// in their order, then the held nuisance inputs.
+    pub conditions: Vec<Vec<(String, f64)>>,
     /// Drawn nuisance inputs left out of the surrogate (`[surrogate] as_noise`): still drawn in
     /// every run, their effect is read as part of the surrogate's noise.
     pub as_noise: Vec<String>,
@@ -257,10 +260,19 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
             ),
         ));
     }
-    let condition = match doc.get("condition") {
+    let conditions = match doc.get("condition") {
         None => Vec::new(),
-        Some(toml::Value::Table(t)) => conditions(t, &calibrated)?,
-        Some(_) => return Err(InputError::new("condition", "must be a table of calibrated inputs and the values to hold them at")),
+        Some(toml::Value::Table(t)) => vec![condition(t, "condition", &calibrated, &inputs, &as_noise)?],
+        Some(toml::Value::Array(list)) => list
+            .iter()
+            .enumerate()
+            .map(|(k, v)| {
+                let field = format!("condition[{k}]");
+                let t = v.as_table().ok_or_else(|| InputError::new(field.clone(), "must be a table of inputs and the values to hold them at"))?;
+                condition(t, &field, &calibrated, &inputs, &as_noise)
+            })
+            .collect::<Result<_, _>>()?,
+        Some(_) => return Err(InputError::new("condition", "must be a table of inputs and the values to hold them at ([[condition]] for several)")),
     };
     Ok(CalibrationSpec {
         path: path.to_path_buf(),
@@ -274,7 +286,7 @@ fn parse(doc: &toml::Table, source: &str, path: &Path) -> Result<CalibrationSpec
         inputs,
         target: Target { output, experiment, sd, u_num },
         rounds,
-        condition,
+        conditions,
         as_noise,
     })
 }
@@ -301,9 +313,10 @@ fn as_noise(t: &toml::Table, inputs: &toml::Table) -> Result<Vec<String>, InputE
     Ok(out)
 }
 
-/// `[condition]`: calibrated inputs and the values inside their priors to hold them at, with at
-/// least one calibrated input left free; returned in the calibrated inputs' order.
-fn conditions(t: &toml::Table, calibrated: &[Calibrated]) -> Result<Vec<(String, f64)>, InputError> {
+/// One `[condition]` (at `field`): calibrated inputs held inside their priors, and nuisance
+/// inputs of the surrogate (drawn, not read as noise) held inside their distribution's support,
+/// with at least one calibrated input left free.
+fn condition(t: &toml::Table, field: &str, calibrated: &[Calibrated], inputs: &toml::Table, as_noise: &[String]) -> Result<Vec<(String, f64)>, InputError> {
     fn leaves(t: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
         for (k, v) in t {
             let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
@@ -318,7 +331,7 @@ fn conditions(t: &toml::Table, calibrated: &[Calibrated]) -> Result<Vec<(String,
     let mut out = Vec::new();
     for c in calibrated {
         if let Some((_, v)) = given.iter().find(|(n, _)| *n == c.name) {
-            let field = format!("condition.{}", c.name);
+            let field = format!("{field}.{}", c.name);
             let x = number(v, &field)?;
             let (lo, hi) = c.prior.bounds();
             if !(lo..=hi).contains(&x) {
@@ -327,14 +340,37 @@ fn conditions(t: &toml::Table, calibrated: &[Calibrated]) -> Result<Vec<(String,
             out.push((c.name.clone(), x));
         }
     }
-    if let Some((n, _)) = given.iter().find(|(n, _)| !calibrated.iter().any(|c| c.name == *n)) {
-        let names: Vec<&str> = calibrated.iter().map(|c| c.name.as_str()).collect();
-        return Err(InputError::new(format!("condition.{n}"), format!("is not a calibrated input; calibrated: {}", names.join(", "))));
-    }
     if !out.is_empty() && out.len() == calibrated.len() {
-        return Err(InputError::new("condition", "holds every calibrated input: leave at least one free"));
+        return Err(InputError::new(field, "holds every calibrated input: leave at least one free"));
+    }
+    for (n, v) in given.iter().filter(|(n, _)| !calibrated.iter().any(|c| c.name == *n)) {
+        let f = format!("{field}.{n}");
+        let x = number(v, &f)?;
+        let (lo, hi) = nuisance_support(inputs, as_noise, n).map_err(|why| {
+            let names: Vec<&str> = calibrated.iter().map(|c| c.name.as_str()).collect();
+            InputError::new(f.clone(), format!("{why}; a condition holds calibrated inputs ({}) or nuisance inputs the surrogate is over", names.join(", ")))
+        })?;
+        if !(lo..=hi).contains(&x) {
+            return Err(InputError::new(f, format!("{x} is outside the allowed range [{lo}, {hi}]: its distribution's support, where the runs are")));
+        }
+        out.push((n.clone(), x));
     }
     Ok(out)
+}
+
+/// The support of the drawn nuisance input `name` that the surrogate is over, or why it is not one.
+fn nuisance_support(inputs: &toml::Table, as_noise: &[String], name: &str) -> Result<(f64, f64), String> {
+    let v = lookup(inputs, name).ok_or("is not a calibrated input or an input of [inputs]")?;
+    let drawn = v.as_table().and_then(|t| t.get("dist")).is_some_and(|d| d.as_str() != Some("same_as"));
+    if !drawn {
+        return Err("is not drawn (a fixed or same_as input)".into());
+    }
+    if as_noise.iter().any(|n| n == name) {
+        return Err("is read as noise ([surrogate] as_noise): the surrogate is not over it".into());
+    }
+    let dist: crate::study::inputs::Dist = v.clone().try_into().map_err(|e| format!("has no distribution the study files allow ({e})"))?;
+    let marginal = crate::study::sampling::Marginal::new(&format!("inputs.{name}"), &dist, &PhysicalRange::of(name)).map_err(|e| e.message)?;
+    Ok(marginal.support())
 }
 
 /// The inputs of `[inputs]` a design draws (a `dist` other than `same_as`, which copies another).

@@ -371,9 +371,19 @@ fn line_of_field(source: &str, field: &str) -> Option<usize> {
     let doc = toml::de::DeTable::parse(source).ok()?;
     let mut table = doc.get_ref();
     let mut offset = None;
-    for key in field.split('.') {
-        let Some((k, v)) = table.iter().find(|(k, _)| k.get_ref().as_ref() == key) else { break };
+    for part in field.split('.') {
+        // `name[k]`: the k-th table of an array of tables (`[[name]]`).
+        let (key, index) = match part.split_once('[') {
+            Some((key, rest)) => (key, rest.strip_suffix(']').and_then(|i| i.parse::<usize>().ok())),
+            None => (part, None),
+        };
+        let Some((k, mut v)) = table.iter().find(|(k, _)| k.get_ref().as_ref() == key) else { break };
         offset = Some(k.span().start);
+        if let Some(i) = index {
+            let Some(item) = v.get_ref().as_array().and_then(|a| a.get(i)) else { break };
+            offset = Some(item.span().start);
+            v = item;
+        }
         match v.get_ref().as_table() {
             Some(t) => table = t,
             None => break,
