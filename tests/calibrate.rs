@@ -247,7 +247,7 @@ fn a_calibration_stopped_in_its_predictive_check_reports_its_final_posterior() {
     let bytes = |d: &str| std::fs::read(root.join(d).join("posterior.parquet")).unwrap();
     assert_eq!(bytes("whole"), bytes("part"));
     let report = std::fs::read_to_string(root.join("part/report.md")).unwrap();
-    assert!(report.contains("Not run yet") && report.contains("10 runs at draws"), "{report}");
+    assert!(report.contains("Not in yet: the design rounds are done") && report.contains("10 runs at draws"), "{report}");
     uq_ok(&root, &["calibrate", "lin.toml", "--out", "part", "--jobs", "2"]);
     let done = calibration(&root.join("part"));
     assert_eq!(done["complete"], true);

@@ -1,7 +1,8 @@
 //! The published summaries are remade from their result rows: each committed folder of
 //! `results/` (read-only here) copied to a scratch folder and summarized by `uq summarize`
 //! gives every number of the committed Parquet tables and `summary.json` bit for bit, and a
-//! second copy whose part files are read in another order gives the same numbers again.
+//! second copy whose part files are read in another order gives the same numbers again. The
+//! committed calibration is remade from its rounds' rows by `uq calibrate` the same way.
 
 use polars::prelude::{DataFrame, DataType, ParquetReader, SerReader};
 use std::path::{Path, PathBuf};
@@ -110,4 +111,50 @@ fn regenerates(folder: &str) {
     let regenerated = json(&a.join("summary/summary.json"));
     assert_eq!(published["n_done"], regenerated["n_done"], "{folder}: the committed summary was made from the rows committed beside it");
     assert_same_numbers(&committed, &a.join("summary"));
+}
+
+/// Copies a calibration folder without what `uq calibrate` writes from the rows (its report,
+/// posterior and the predictive check's summary) and without claims and caches.
+fn copy_calibration_rows(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let name = e.file_name().to_string_lossy().into_owned();
+        if ["calibration.json", "posterior.parquet", "report.md", "report.html", "figures", "summary", "claims", "cache"].contains(&name.as_str()) {
+            continue;
+        }
+        if e.file_type().unwrap().is_dir() {
+            copy_calibration_rows(&e.path(), &to.join(&name));
+        } else {
+            std::fs::copy(e.path(), to.join(&name)).unwrap();
+        }
+    }
+}
+
+/// `results/calibration/rolling-width` (studies/calibration-rolling-width.toml): `uq calibrate`
+/// on its rows, starting no run, writes its calibration.json and posterior draws again, bit for
+/// bit, whether or not its predictive check is in.
+#[test]
+fn the_committed_calibration_is_remade_from_its_rows() {
+    let committed = Path::new(RESULTS).join("calibration/rolling-width");
+    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("calibration-regenerate");
+    let _ = std::fs::remove_dir_all(&scratch);
+    copy_calibration_rows(&committed, &scratch);
+    let out = Command::new(env!("CARGO_BIN_EXE_uq"))
+        .args(["calibrate", "studies/calibration-rolling-width.toml", "--out", &scratch.display().to_string(), "--max-runs", "0"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // The predictive check names its folder, which is where each was written.
+    let without_folder = |mut v: serde_json::Value| {
+        if let Some(p) = v["predictive"].as_object_mut() {
+            p.remove("folder");
+        }
+        v
+    };
+    let (published, remade) = (without_folder(json(&committed.join("calibration.json"))), without_folder(json(&scratch.join("calibration.json"))));
+    assert!(published["rounds"].as_u64().unwrap() >= 1);
+    assert_eq!(published, remade, "calibration.json");
+    assert_eq!(std::fs::read(committed.join("posterior.parquet")).unwrap(), std::fs::read(scratch.join("posterior.parquet")).unwrap(), "posterior.parquet");
 }

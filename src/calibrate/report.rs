@@ -241,11 +241,16 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
     doc.push(Heading(2, "Predictive check".into()));
     match &c.predictive {
         Some(folder) => predictive_section(&mut doc, c, folder, &json["predictive"]),
-        None => doc.push(Paragraph(format!(
-            "Not run yet: this is the calibration as it stands after round {}. `uq calibrate` again continues it; the predictive check, {} runs at draws from the last round's posterior in `{}`, follows the last round.",
-            c.rounds.len() - 1,
+        None if c.converged || c.rounds.len() == c.spec.rounds.max_rounds => doc.push(Paragraph(format!(
+            "Not in yet: the design rounds are done, and the check's {} runs at draws from this posterior are in `{}` (`uq status` on it says how far they are; `uq calibrate` again continues them and adds the check here).",
             c.spec.rounds.predictive_runs,
             c.dir.join(super::rounds::Round::Predictive.folder()).display()
+        ))),
+        None => doc.push(Paragraph(format!(
+            "Not run yet: this is the calibration as it stands after {} of at most {} rounds. `uq calibrate` again continues it; the predictive check, {} runs at draws from the final posterior, follows the last round.",
+            c.rounds.len(),
+            c.spec.rounds.max_rounds,
+            c.spec.rounds.predictive_runs
         ))),
     }
     doc.push(Heading(2, "Figures".into()));
