@@ -1,5 +1,6 @@
-//! `uq calibrate FILE [--out DIR] [--jobs N] [--max-runs K]`: calibrate inputs against an experiment in rounds
-//! of runs (the library's `calibrate` does the work; this is the shell: files, Ctrl-C, output).
+//! `uq calibrate FILE [--out DIR] [--jobs N] [--max-runs K]`: calibrate inputs against an
+//! experiment in rounds of runs (the library's `calibrate` does the work; this is the shell:
+//! files, Ctrl-C, output).
 
 use crate::calibrate::{self, Outcome, spec::CalibrationSpec};
 use crate::runner::RunOptions;
