@@ -2,7 +2,8 @@
 //! posterior, the same when its nuisance is read as noise; a model that identifies only a sum
 //! shows the ridge; a prior that excludes the truth says so; a stopped calibration resumes to
 //! the same posterior bit for bit, and one stopped before its predictive check reports the
-//! posterior it ends with; bad files are refused before any run.
+//! posterior it ends with and keeps that report while continued; bad files are refused before
+//! any run.
 
 mod runner_support;
 use runner_support::*;
@@ -248,7 +249,22 @@ fn a_calibration_stopped_in_its_predictive_check_reports_its_final_posterior() {
     assert_eq!(bytes("whole"), bytes("part"));
     let report = std::fs::read_to_string(root.join("part/report.md")).unwrap();
     assert!(report.contains("Not in yet: the design rounds are done") && report.contains("10 runs at draws"), "{report}");
-    uq_ok(&root, &["calibrate", "lin.toml", "--out", "part", "--jobs", "2"]);
+    // Continued, it passes again through its design rounds, all in already: the report stays the
+    // last round's all the way (were it rewritten after each, a reader, or a second stop, would
+    // meet round 0's posterior).
+    assert!(whole["rounds"].as_u64().unwrap() >= 2, "a calibration of more than one round");
+    let spec = uq::calibrate::spec::CalibrationSpec::load(&root.join("lin.toml")).unwrap();
+    let opts = uq::runner::RunOptions { jobs: 2, progress: uq::runner::progress::ProgressMode::Quiet, ..Default::default() };
+    let mut rounds_passed = 0;
+    let mut log = |line: &str| {
+        if line.starts_with("round ") {
+            rounds_passed += 1;
+            assert_eq!(std::fs::read_to_string(root.join("part/report.md")).unwrap(), report, "the report when the log says {line:?}");
+        }
+    };
+    let outcome = uq::calibrate::calibrate(&spec, &root.join("part"), &opts, &std::sync::atomic::AtomicBool::new(false), &mut log).unwrap();
+    assert!(matches!(outcome, uq::calibrate::Outcome::Done(_)));
+    assert_eq!(rounds_passed, whole["rounds"].as_u64().unwrap());
     let done = calibration(&root.join("part"));
     assert_eq!(done["complete"], true);
     assert_eq!(done["predictive"]["n_ok"], 10);

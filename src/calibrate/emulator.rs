@@ -126,11 +126,8 @@ impl Emulator {
             .nuisance
             .iter()
             .flat_map(|phi| {
-                let mut phi = phi.clone();
-                for &(k, u) in &held {
-                    phi[k] = u;
-                }
-                t.iter().copied().chain(phi).collect::<Vec<f64>>()
+                let phi = phi.iter().enumerate().map(|(k, &u)| held.iter().find(|h| h.0 == k).map_or(u, |h| h.1));
+                t.iter().copied().chain(phi)
             })
             .collect();
         let post = self.gp.posterior(&points);

@@ -75,6 +75,14 @@ pub struct Calibration {
     pub predictive: Option<PathBuf>,
 }
 
+impl Calibration {
+    /// Whether the design rounds are over: converged, or `max_rounds` of them run. The predictive
+    /// check comes next.
+    pub fn design_done(&self) -> bool {
+        self.converged || self.predictive.is_some() || self.rounds.len() == self.spec.rounds.max_rounds
+    }
+}
+
 /// How `uq calibrate` ended.
 pub enum Outcome {
     Done(Box<Calibration>),
@@ -125,7 +133,13 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
         history.push(RoundPosterior { round: k, n_runs: emulator.runs.len(), summary, shifts });
         let conditionals = conditionals(spec, &emulator)?;
         let c = Calibration { spec: spec.clone(), dir: dir.to_path_buf(), rounds: history.clone(), converged, emulator, posterior: post, conditionals, predictive: None };
-        report::write(&c)?;
+        // A continued calibration passes again through rounds whose successors are in: writing
+        // their reports would show an older posterior in place of the one reached until the
+        // last round is passed again, or for good if the process is stopped on the way.
+        let superseded = !converged && k + 1 < spec.rounds.max_rounds && recorded_whole(&dir.join(Round::Design(k + 1).folder()));
+        if !superseded {
+            report::write(&c)?;
+        }
         last = Some(c);
         if converged {
             break;
@@ -141,6 +155,12 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
     c.predictive = Some(predictive);
     report::write(&c)?;
     Ok(Outcome::Done(Box::new(c)))
+}
+
+/// Whether every planned run of the round folder `folder` is recorded (ok or not); false for a
+/// folder not planned yet.
+fn recorded_whole(folder: &Path) -> bool {
+    folder.exists() && Results::read(folder).is_ok_and(|r| r.plan.iter().all(|p| r.finished.contains_key(&p.run_id)))
 }
 
 /// The run options of the rounds, with what is left of `max_runs` over all of them.

@@ -191,7 +191,7 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
             if t.sd { format!(" and its sd ({})", num(t.experiment.sd)) } else { String::new() },
             c.rounds.len(),
             json["n_runs"],
-            match (c.converged, c.predictive.is_some() || c.rounds.len() == c.spec.rounds.max_rounds) {
+            match (c.converged, c.design_done()) {
                 (true, _) => format!("converged (no posterior mean or sd moved more than {} of its prior's width in the last round)", c.spec.rounds.tolerance),
                 (false, true) => format!("not converged within {} rounds", c.spec.rounds.max_rounds),
                 (false, false) => format!("not converged yet (at most {} rounds)", c.spec.rounds.max_rounds),
@@ -241,7 +241,7 @@ fn document(c: &Calibration, json: &Value, figures: &[Figure]) -> Vec<Block> {
     doc.push(Heading(2, "Predictive check".into()));
     match &c.predictive {
         Some(folder) => predictive_section(&mut doc, c, folder, &json["predictive"]),
-        None if c.converged || c.rounds.len() == c.spec.rounds.max_rounds => doc.push(Paragraph(format!(
+        None if c.design_done() => doc.push(Paragraph(format!(
             "Not in yet: the design rounds are done, and the check's {} runs at draws from this posterior are in `{}` (`uq status` on it says how far they are; `uq calibrate` again continues them and adds the check here).",
             c.spec.rounds.predictive_runs,
             c.dir.join(super::rounds::Round::Predictive.folder()).display()
