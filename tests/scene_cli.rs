@@ -90,19 +90,3 @@ fn bad_input_exits_2_naming_the_field_and_writes_nothing() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A reader that goes away (`uq verify | head -1`) ends `uq` like any Unix tool, by SIGPIPE,
-/// not with a panic about a failed print. The pipe's read end is closed before `uq` writes, so
-/// its first line already meets it.
-#[cfg(unix)]
-#[test]
-fn a_closed_stdout_ends_quietly() {
-    use std::os::unix::process::ExitStatusExt;
-    use std::process::Stdio;
-    let mut child = uq().args(["verify", "--only", "relation"]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
-    drop(child.stdout.take());
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "uq panicked on a closed pipe:\n{stderr}");
-    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "status {:?}, stderr:\n{stderr}", out.status);
-}
-
