@@ -25,6 +25,7 @@ pub use uq_base::error;
 pub mod calibrate;
 pub mod cli;
 pub mod cpu_time;
+pub mod failpoint;
 pub mod model;
 pub mod plot;
 pub mod results;

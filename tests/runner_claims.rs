@@ -115,3 +115,34 @@ fn a_live_claim_on_another_host_is_respected_and_a_silent_one_taken_over() {
     assert!(cpu.is_finite() && (status["cpu_s"].as_f64().unwrap() - cpu).abs() <= 1e-12 * cpu.max(1e-9), "{status}");
     assert!((status["cpu_s_per_ok_run"].as_f64().unwrap() - cpu / 6.0).abs() <= 1e-12 * cpu.max(1e-9), "{status}");
 }
+
+/// A takeover killed between linking its marker and renaming its claim leaves the marker as the
+/// claim in force: a live owner's marker is respected, a silent one's is taken over through the
+/// next marker, and every reader (the owner's own checks included) follows the markers.
+#[test]
+fn an_unpublished_takeover_is_the_claim_in_force() {
+    let dir = scratch("claims-unpublished");
+    let a = claims(&dir, 1);
+    let Acquire::Got(_) = a.acquire(0, 4, false).unwrap() else { panic!("a free chunk") };
+    edit(&dir, |c| c["heartbeat"] = serde_json::json!(unix_now() - 61.0));
+    // Worker 2 wins generation 1 but "dies" before its rename: write the marker by hand.
+    let mut won: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("0")).unwrap()).unwrap();
+    won["generation"] = 1.into();
+    won["host"] = "host-2".into();
+    won["token"] = 222.into();
+    won["heartbeat"] = unix_now().into();
+    std::fs::write(dir.join(".0.g0"), won.to_string()).unwrap();
+    let b = claims(&dir, 3);
+    assert!(matches!(b.acquire(0, 4, false).unwrap(), Acquire::Busy(c) if c.host == "host-2" && c.generation == 1), "a live marker is respected");
+    let c = b.current(0).unwrap().unwrap();
+    assert_eq!((c.generation, c.token), (1, 222));
+
+    won["heartbeat"] = (unix_now() - 61.0).into();
+    std::fs::write(dir.join(".0.g0"), won.to_string()).unwrap();
+    let Acquire::Got(h) = b.acquire(0, 4, false).unwrap() else { panic!("a silent marker is taken over") };
+    assert_eq!(h.generation, 2);
+    assert!(b.owns(&h) && dir.join(".0.g1").exists());
+    let named: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("0")).unwrap()).unwrap();
+    assert_eq!((named["generation"].as_u64(), named["host"].as_str()), (Some(2), Some("host-3")), "published under the claim's name");
+    assert!(b.heartbeat(&h).unwrap());
+}

@@ -1,7 +1,7 @@
 //! `uq status DIR`: done / failed / claimed / pending runs of a results folder, also while
 //! workers on other machines are running.
 
-use crate::runner::claims::{read_all, unix_now, ClaimState, Claims, Worker};
+use crate::runner::claims::{read_all, unix_now, unknown_taker, ClaimState, Claims, Worker};
 use crate::results::{PartIndex, Recorded};
 use crate::results::Results;
 use serde_json::json;
@@ -38,7 +38,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let now = unix_now();
     // A running claim covers the runs of its chunk not yet recorded.
     let mut running = Vec::new();
-    for c in read_all(&results.claims_dir())? {
+    let all = read_all(&results.claims_dir())?;
+    let unreadable = all.unreadable;
+    for c in all.claims {
         let open = (c.run_id..c.run_id + c.n_runs).filter(|id| !index.latest.contains_key(id)).count() as u64;
         if c.state == ClaimState::Running && open > 0 {
             running.push((claims.is_stale(&c), open, c));
@@ -79,7 +81,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|(stale, open, c)| {
                 json!({"first_run": c.run_id, "n_runs": c.n_runs, "unrecorded": open, "host": c.host, "pid": c.pid,
-                       "since_s": now - c.started, "heartbeat_age_s": now - c.heartbeat, "stale": stale})
+                       "since_s": now - c.started, "heartbeat_age_s": now - c.heartbeat, "stale": stale,
+                       "unknown_taker": unknown_taker(c)})
             })
             .collect();
         let workers: Vec<_> = workers
@@ -93,7 +96,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                          "failed_by_status": by_status, "claimed": claimed, "stale": stale, "pending": pending,
                          "cpu_s": cost.cpu_s, "rows_without_cpu_s": cost.rows_without_cpu_s, "wall_s": cost.wall_s,
                          "cpu_s_per_ok_run": cost.per_ok_run, "cpu_s_to_go": cost.to_go,
-                         "workers": workers, "claims": claims});
+                         "workers": workers, "claims": claims,
+                         "wedged": unreadable.iter().map(|(id, e)| json!({"first_run": id, "error": e})).collect::<Vec<_>>()});
         println!("{out}");
         return Ok(ExitCode::SUCCESS);
     }
@@ -106,10 +110,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(line) = cost.line() {
         println!("  {line}");
     }
+    for (id, e) in &unreadable {
+        println!("  WEDGED   runs from {id}: its claim cannot be read ({e}); no worker can take it over, and `uq run` stops on it: remove the file to free its runs");
+    }
     if !workers.is_empty() {
         println!("  workers holding claims:");
     }
     for ((host, pid), w) in &workers {
+        let host = if host.is_empty() && *pid == 0 { "(unknown: a takeover marker with no claim, left by an older uq)" } else { host.as_str() };
         println!(
             "    {host}:{pid}  {} claims, {} unrecorded runs  since {}  heartbeat {:.0} s ago{}",
             w.claims,

@@ -42,17 +42,56 @@ pub fn write(path: &Path, bytes: &[u8], durability: Durability) -> Result<()> {
 /// Writes a file through `fill` (for writers that stream, such as Parquet's), then renames it
 /// over `path`.
 pub fn write_with(path: &Path, fill: impl FnOnce(&mut fs::File) -> Result<()>) -> Result<()> {
+    write_with_failpoint(path, None, fill)
+}
+
+/// [`write_with`], passing the failpoint `at` (if any) once the temporary file is synced and
+/// before it is renamed.
+pub fn write_with_failpoint(path: &Path, at: Option<&'static str>, fill: impl FnOnce(&mut fs::File) -> Result<()>) -> Result<()> {
     let tmp = temporary_path(path);
     let result = (|| -> Result<()> {
         let mut f = fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         fill(&mut f).with_context(|| format!("writing {}", tmp.display()))?;
         f.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
+        if let Some(at) = at {
+            crate::failpoint::hit(at);
+        }
         fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// Whether `name` is a temporary file of this module's writers or of the claims
+/// (`.<name>.tmp-<writer>`).
+pub fn is_temporary(name: &str) -> bool {
+    name.starts_with('.') && name.contains(".tmp-")
+}
+
+/// Removes the temporary files in `dir` last modified more than `older_than` ago: what writers
+/// killed between a write and its rename left behind. A live writer's temporary lives for the
+/// length of one write, far below any `stale_after`. Returns how many were removed.
+pub fn remove_stale_temporaries(dir: &Path, older_than: std::time::Duration) -> std::io::Result<usize> {
+    let mut removed = 0;
+    let now = std::time::SystemTime::now();
+    for entry in fs::read_dir(dir)? {
+        let entry = entry?;
+        if !is_temporary(&entry.file_name().to_string_lossy()) {
+            continue;
+        }
+        let age = entry.metadata()?.modified().ok().and_then(|m| now.duration_since(m).ok());
+        if age.is_some_and(|a| a > older_than) {
+            match fs::remove_file(entry.path()) {
+                Ok(()) => removed += 1,
+                // Another worker swept it first.
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(e),
+            }
+        }
+    }
+    Ok(removed)
 }
 
 /// Writes `files` (paths relative to the folder, their parents made as needed) as the folder

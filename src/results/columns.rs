@@ -9,7 +9,12 @@ use std::path::Path;
 
 /// Writes `df` as the Parquet file `path`, atomically.
 pub fn write_parquet(df: &mut DataFrame, path: &Path) -> Result<()> {
-    atomic::write_with(path, |f| {
+    write_parquet_failpoint(df, path, None)
+}
+
+/// [`write_parquet`] with a failpoint before the rename (see [`atomic::write_with_failpoint`]).
+pub fn write_parquet_failpoint(df: &mut DataFrame, path: &Path, at: Option<&'static str>) -> Result<()> {
+    atomic::write_with_failpoint(path, at, |f| {
         ParquetWriter::new(f).finish(df)?;
         Ok(())
     })

@@ -7,7 +7,7 @@
 //! time. The choice depends on the rows only, never on the order files or rows are read in, and
 //! `uq run`, `uq status` and `uq summarize` all make it through [`counts_over`].
 
-use super::columns::{f64_column, f64_column_or_nan, read_parquet, str_column, u64_column, write_parquet};
+use super::columns::{f64_column, f64_column_or_nan, read_parquet, str_column, u64_column, write_parquet_failpoint};
 use super::planned::{PLAN_COLUMNS, PlannedRun, plan_frame};
 use crate::model::RunOutput;
 use anyhow::{Context, Result};
@@ -181,7 +181,7 @@ pub fn write_part(
     }
     let first = rows.first().map(|f| f.run.run_id).unwrap_or(0);
     let path = runs_dir.join(format!("part-{first:09}-{file_tag}-{seq:05}.parquet"));
-    write_parquet(&mut df, &path)?;
+    write_parquet_failpoint(&mut df, &path, Some("part.tmp"))?;
     Ok(path)
 }
 

@@ -4,21 +4,32 @@
 //! Runs are claimed in chunks of consecutive run ids, fixed at plan time (`claim_chunk` in the
 //! manifest: 1 for slow models, hundreds for fast ones, so 10^5 fast runs make a few hundred
 //! claims, not 10^5). `claims/<run_id>` (the chunk's first run) is one small JSON file, the
-//! chunk's lock and, once its runs are recorded, its tombstone. Every change is a single atomic filesystem operation, so a reader never sees half a
-//! claim and two workers never both win:
-//! - a free chunk is claimed by writing a private temporary file and hard-linking it to
-//!   `claims/<run_id>`: `link` fails if the name exists, also on NFS (O_EXCL-free);
-//! - the owner refreshes its heartbeat, and finally marks the run `done`, by writing a temporary
-//!   file and renaming it over the claim;
-//! - a claim whose owner died (same host: its pid is gone; any host: no heartbeat for
-//!   `stale_after`), a released claim (Ctrl-C) and, with `--retry-failed`, a chunk with failed
-//!   runs are *taken over*: the taker first creates the marker `claims/.<run_id>.g<generation>` with
-//!   `create_new`; only one worker can ever create it for that generation, and it writes the claim
-//!   of the next generation. Markers are kept, so a generation is won at most once.
+//! chunk's lock and, once its runs are recorded, its tombstone.
 //!
-//! Claims are not fsynced: they guard work, they are not results (part files are synced). Clocks
-//! only matter across hosts (heartbeats are Unix times): keep them in sync (NTP) to well
-//! under `stale_after`.
+//! The invariant: a claim becomes visible only complete, and every file operation leaves a state
+//! the next worker can read and take over, whatever instant a process is killed at.
+//! - A free chunk is claimed by writing a private temporary file and hard-linking it to
+//!   `claims/<run_id>`: `link` fails if the name exists, also on NFS (no `O_EXCL` needed).
+//! - The owner refreshes its heartbeat, and finally marks the chunk `done` or `released`, by
+//!   writing a temporary file and renaming it over the claim.
+//! - A claim whose owner died (same host: its pid is gone; any host: no heartbeat for
+//!   `stale_after`), a released claim and, with `--retry-failed`, a chunk with failed runs are
+//!   *taken over*. The taker writes the claim of the next generation to a temporary file and
+//!   hard-links it to the marker `claims/.<run_id>.g<generation>`: only one worker can create that
+//!   name, and it holds the winner's whole claim from the instant it exists. The winner then
+//!   renames its temporary file over `claims/<run_id>`. Until that rename the marker is the claim
+//!   in force ([`Claims::current`]); a taker killed between the two leaves a marker that is an
+//!   ordinary claim of a dead worker, taken over in turn. Markers are kept, so a generation is
+//!   won at most once.
+//! - A marker with no claim in it (uq before this protocol created it empty, then wrote the
+//!   claim) counts as a claim of an unknown taker whose heartbeat is the marker's mtime.
+//! - Temporary files of killed writers are removed by the next `uq run` once they are older than
+//!   `stale_after` ([`crate::results::atomic::remove_stale_temporaries`]).
+//!
+//! docs/cluster.md lists what a kill leaves at each step, with the failpoint that tests it
+//! ([`crate::failpoint`]). Claims are not fsynced: they guard work, they are not results (part
+//! files are synced). Clocks only matter across hosts (heartbeats are Unix times): keep them in
+//! sync (NTP) to well under `stale_after`.
 
 use serde::{Deserialize, Serialize};
 use std::fs;
@@ -152,31 +163,40 @@ impl Claims {
         self.dir.join(run_id.to_string())
     }
 
-    fn tmp_path(&self) -> PathBuf {
+    fn tmp_path(&self, run_id: u64) -> PathBuf {
         let n = self.counter.fetch_add(1, Ordering::Relaxed);
-        self.dir.join(format!(".tmp-{}-{n}", self.me.file_tag()))
+        self.dir.join(format!(".{run_id}.tmp-{}-{n}", self.me.file_tag()))
     }
 
     fn new_token(&self) -> u64 {
         self.token_base.wrapping_add(self.counter.fetch_add(1, Ordering::Relaxed).wrapping_mul(0x9E37_79B9_7F4A_7C15))
     }
 
-    /// Reads a claim; `None` if there is none.
-    pub fn read(&self, run_id: u64) -> std::io::Result<Option<Claim>> {
-        read_claim(&self.path(run_id))
+    /// The claim in force for the chunk from `run_id` (see the module's invariant); `None` if it
+    /// was never claimed.
+    pub fn current(&self, run_id: u64) -> std::io::Result<Option<Claim>> {
+        current_in(&self.dir, run_id)
     }
 
     fn write_tmp(&self, claim: &Claim) -> std::io::Result<PathBuf> {
-        let tmp = self.tmp_path();
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(&serde_json::to_vec(claim).map_err(std::io::Error::other)?)?;
+        let tmp = self.tmp_path(claim.run_id);
+        let written = fs::File::create(&tmp)
+            .and_then(|mut f| f.write_all(&serde_json::to_vec(claim).map_err(std::io::Error::other)?));
+        if let Err(e) = written {
+            let _ = fs::remove_file(&tmp);
+            return Err(e);
+        }
         Ok(tmp)
     }
 
-    /// Replaces the claim file atomically (unsynced: a claim guards work, it is not a result).
-    fn replace(&self, claim: &Claim) -> std::io::Result<()> {
-        let bytes = serde_json::to_vec(claim).map_err(std::io::Error::other)?;
-        crate::results::atomic::write(&self.path(claim.run_id), &bytes, crate::results::atomic::Durability::Unsynced).map_err(std::io::Error::other)
+    /// Replaces the claim file atomically (unsynced: a claim guards work, it is not a result),
+    /// passing the failpoint `at` between the temporary's write and its rename.
+    fn replace(&self, claim: &Claim, at: &'static str) -> std::io::Result<()> {
+        let tmp = self.write_tmp(claim)?;
+        crate::failpoint::hit(at);
+        fs::rename(&tmp, self.path(claim.run_id)).inspect_err(|_| {
+            let _ = fs::remove_file(&tmp);
+        })
     }
 
     fn fresh(&self, run_id: u64, n_runs: u64, generation: u64) -> Claim {
@@ -197,7 +217,7 @@ impl Claims {
     }
 
     /// Whether the worker holding `c` is gone: its pid is dead on this host, or its heartbeat is
-    /// older than `stale_after` (the only test across hosts).
+    /// older than `stale_after` (the only test across hosts, and for a marker's unknown taker).
     pub fn is_stale(&self, c: &Claim) -> bool {
         if c.state != ClaimState::Running {
             return false;
@@ -216,11 +236,15 @@ impl Claims {
     /// Tries to claim the chunk of `n_runs` runs from `run_id`. With `retry`, a chunk recorded
     /// with failed runs may be taken again.
     pub fn acquire(&self, run_id: u64, n_runs: u64, retry: bool) -> std::io::Result<Acquire> {
+        // Each lost race means another worker's claim is now in force, which the next read
+        // sees whole: a second round of a loop only follows a claim that changed meanwhile.
         for _ in 0..4 {
-            let Some(current) = self.read(run_id)? else {
+            let Some(current) = self.current(run_id)? else {
                 let claim = self.fresh(run_id, n_runs, 0);
                 let tmp = self.write_tmp(&claim)?;
+                crate::failpoint::hit("claim.tmp");
                 let linked = fs::hard_link(&tmp, self.path(run_id));
+                crate::failpoint::hit("claim.linked");
                 let _ = fs::remove_file(&tmp);
                 match linked {
                     Ok(()) => return Ok(Acquire::Got(self.hold(&claim, false))),
@@ -236,21 +260,26 @@ impl Claims {
             if !takeable {
                 return Ok(if current.state == ClaimState::Done { Acquire::Done(current) } else { Acquire::Busy(current) });
             }
-            let marker = self.dir.join(format!(".{run_id}.g{}", current.generation));
-            match fs::OpenOptions::new().write(true).create_new(true).open(&marker) {
-                Ok(_) => {}
-                Err(e) if e.kind() == ErrorKind::AlreadyExists => {
-                    // Someone else won this generation: see what they wrote.
-                    std::thread::sleep(Duration::from_millis(5));
-                    continue;
-                }
-                Err(e) => return Err(e),
-            }
             let claim = self.fresh(run_id, n_runs, current.generation + 1);
-            self.replace(&claim)?;
-            return Ok(Acquire::Got(self.hold(&claim, true)));
+            let tmp = self.write_tmp(&claim)?;
+            crate::failpoint::hit("takeover.tmp");
+            match fs::hard_link(&tmp, marker_path(&self.dir, run_id, current.generation)) {
+                Ok(()) => {}
+                Err(e) => {
+                    let _ = fs::remove_file(&tmp);
+                    if e.kind() == ErrorKind::AlreadyExists {
+                        continue; // another worker won this generation: its marker is now in force
+                    }
+                    return Err(e);
+                }
+            }
+            crate::failpoint::hit("takeover.marker");
+            let held = self.hold(&claim, true);
+            fs::rename(&tmp, self.path(run_id))?;
+            crate::failpoint::hit("takeover.published");
+            return Ok(Acquire::Got(held));
         }
-        Ok(match self.read(run_id)? {
+        Ok(match self.current(run_id)? {
             Some(c) if c.state == ClaimState::Done => Acquire::Done(c),
             Some(c) => Acquire::Busy(c),
             None => Acquire::Busy(self.fresh(run_id, n_runs, 0)),
@@ -259,15 +288,15 @@ impl Claims {
 
     /// Whether `h` is still this process's claim (it is not if another worker took it over).
     pub fn owns(&self, h: &Held) -> bool {
-        matches!(self.read(h.run_id), Ok(Some(c)) if c.token == h.token && c.state == ClaimState::Running)
+        matches!(self.current(h.run_id), Ok(Some(c)) if c.token == h.token && c.state == ClaimState::Running)
     }
 
     /// Refreshes the heartbeat; false if the claim was lost.
     pub fn heartbeat(&self, h: &Held) -> std::io::Result<bool> {
-        match self.read(h.run_id)? {
+        match self.current(h.run_id)? {
             Some(mut c) if c.token == h.token && c.state == ClaimState::Running => {
                 c.heartbeat = unix_now();
-                self.replace(&c)?;
+                self.replace(&c, "heartbeat.tmp")?;
                 Ok(true)
             }
             _ => Ok(false),
@@ -291,12 +320,17 @@ impl Claims {
 
     fn finish(&self, h: &Held, state: ClaimState, status: Option<String>) -> std::io::Result<()> {
         self.live.lock().unwrap().remove(&h.token);
-        match self.read(h.run_id)? {
+        match self.current(h.run_id)? {
             Some(mut c) if c.token == h.token => {
                 c.state = state;
                 c.status = status;
                 c.heartbeat = unix_now();
-                self.replace(&c)
+                let done = state == ClaimState::Done;
+                self.replace(&c, if done { "done.tmp" } else { "release.tmp" })?;
+                if done {
+                    crate::failpoint::hit("done.renamed");
+                }
+                Ok(())
             }
             _ => Ok(()),
         }
@@ -313,23 +347,78 @@ fn read_claim(path: &Path) -> std::io::Result<Option<Claim>> {
     }
 }
 
-/// Every claim in a claims folder (skipping markers and temporary files), for `uq status`.
-pub fn read_all(dir: &Path) -> anyhow::Result<Vec<Claim>> {
-    let mut out = Vec::new();
+/// The marker whose creator won generation `generation + 1` of the chunk from `run_id`.
+fn marker_path(dir: &Path, run_id: u64, generation: u64) -> PathBuf {
+    dir.join(format!(".{run_id}.g{generation}"))
+}
+
+/// The claim in force: the named claim, followed through the markers of takeovers that won a
+/// generation but did not publish it under the claim's name (their taker was killed in between,
+/// or is about to rename).
+fn current_in(dir: &Path, run_id: u64) -> std::io::Result<Option<Claim>> {
+    let Some(mut c) = read_claim(&dir.join(run_id.to_string()))? else { return Ok(None) };
+    loop {
+        let marker = marker_path(dir, run_id, c.generation);
+        let bytes = match fs::read(&marker) {
+            Ok(b) => b,
+            Err(e) if e.kind() == ErrorKind::NotFound => return Ok(Some(c)),
+            Err(e) => return Err(e),
+        };
+        c = match serde_json::from_slice::<Claim>(&bytes) {
+            Ok(next) if next.run_id == run_id && next.generation == c.generation + 1 => next,
+            // An empty marker (see the module's invariant): its taker is unknown, so it is held
+            // like a claim on another host, until the marker is `stale_after` old.
+            _ => {
+                let t = fs::metadata(&marker)?.modified().ok().and_then(|m| m.duration_since(UNIX_EPOCH).ok()).map_or(0.0, |d| d.as_secs_f64());
+                Claim {
+                    run_id,
+                    n_runs: c.n_runs,
+                    state: ClaimState::Running,
+                    generation: c.generation + 1,
+                    host: String::new(),
+                    pid: 0,
+                    pidns: String::new(),
+                    token: 0,
+                    started: t,
+                    heartbeat: t,
+                    status: None,
+                }
+            }
+        };
+    }
+}
+
+/// The claims of a folder as `uq status` reads them.
+#[derive(Debug, Default)]
+pub struct AllClaims {
+    /// The claim in force of every chunk.
+    pub claims: Vec<Claim>,
+    /// Chunks whose claim cannot be read (a file edited or truncated by hand): no worker can take
+    /// these over, and `uq run` stops with the same error.
+    pub unreadable: Vec<(u64, String)>,
+}
+
+/// The claim in force of every chunk in a claims folder, for `uq status`.
+pub fn read_all(dir: &Path) -> anyhow::Result<AllClaims> {
+    let mut out = AllClaims::default();
     // A folder copied without its claims (as results/ commits them) has no claim.
     if !dir.exists() {
         return Ok(out);
     }
     for entry in fs::read_dir(dir)? {
-        let entry = entry?;
-        let name = entry.file_name();
-        let name = name.to_string_lossy();
-        if name.starts_with('.') || name.parse::<u64>().is_err() {
-            continue;
-        }
-        if let Some(c) = read_claim(&entry.path())? {
-            out.push(c);
+        let name = entry?.file_name();
+        let Ok(run_id) = name.to_string_lossy().parse::<u64>() else { continue };
+        match current_in(dir, run_id) {
+            Ok(Some(c)) => out.claims.push(c),
+            Ok(None) => {}
+            Err(e) => out.unreadable.push((run_id, e.to_string())),
         }
     }
+    out.unreadable.sort();
     Ok(out)
+}
+
+/// A claim taken over from a marker that holds no claim: the worker that made it is unknown.
+pub fn unknown_taker(c: &Claim) -> bool {
+    c.host.is_empty() && c.pid == 0 && c.token == 0
 }

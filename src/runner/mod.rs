@@ -15,7 +15,11 @@ use progress::{Counts, Progress, ProgressMode};
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
+
+/// How long a worker waits on others' runs before it says so, and how often it says it again.
+const WAIT_FIRST_REPORT: Duration = Duration::from_secs(2);
+const WAIT_REPORT_EVERY: Duration = Duration::from_secs(30);
 
 #[derive(Debug, Clone)]
 pub struct RunOptions {
@@ -96,6 +100,12 @@ pub fn run(dir: &Path, opts: &RunOptions, cancel: &AtomicBool) -> anyhow::Result
     for d in [results.runs_dir(), results.claims_dir(), results.dir.join(crate::results::CACHE_DIR)] {
         std::fs::create_dir_all(d)?;
     }
+    crate::failpoint::check_environment();
+    for d in [results.runs_dir(), results.claims_dir()] {
+        if let Err(e) = crate::results::atomic::remove_stale_temporaries(&d, opts.stale_after) {
+            eprintln!("warning: removing killed writers' temporary files in {}: {e}", d.display());
+        }
+    }
     let claims = Claims::new(results.claims_dir(), Worker::this(), opts.stale_after);
     let progress = Progress::new(opts.progress, results.plan.len() as u64);
     let pool = Pool::new(&results, model.as_ref(), claims, opts, cancel, progress, index, retry_of);
@@ -104,6 +114,8 @@ pub fn run(dir: &Path, opts: &RunOptions, cancel: &AtomicBool) -> anyhow::Result
     let stop = AtomicBool::new(false);
     std::thread::scope(|s| {
         s.spawn(|| pool.housekeeping(&stop));
+        // Since when every run left has been held by others, and when that was last said.
+        let mut waiting: Option<(Instant, Option<Instant>)> = None;
         loop {
             let todo = pool.todo();
             if todo.is_empty() || pool.stopping() {
@@ -118,9 +130,21 @@ pub fn run(dir: &Path, opts: &RunOptions, cancel: &AtomicBool) -> anyhow::Result
                 eprintln!("warning: re-reading part files: {e:#}");
             }
             if claimed == 0 {
-                // Everything left is held by other live workers: wait for them (or their death).
+                // Everything left is held by other live workers: wait for them (or their death),
+                // saying for whom after a moment and then at intervals.
+                let (since, said) = waiting.get_or_insert((Instant::now(), None));
+                let due = match said {
+                    None => since.elapsed() >= WAIT_FIRST_REPORT.min(opts.stale_after / 2),
+                    Some(t) => t.elapsed() >= WAIT_REPORT_EVERY,
+                };
+                if due {
+                    pool.report_wait(&pool.todo(), since.elapsed());
+                    *said = Some(Instant::now());
+                }
                 let poll = (opts.stale_after / 60).clamp(Duration::from_millis(250), Duration::from_secs(1));
                 std::thread::sleep(poll);
+            } else {
+                waiting = None;
             }
         }
         pool.flush(true);

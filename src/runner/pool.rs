@@ -22,6 +22,10 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+fn held_unreadable(progress: &Progress, first: u64, e: &std::io::Error) {
+    progress.note("waiting", &format!("  the claim of the runs from {first} cannot be read ({e}): no worker can take it over until it is removed"));
+}
+
 /// Finished runs waiting to be written, and when the oldest of them started.
 #[derive(Default)]
 struct Buffer {
@@ -314,6 +318,7 @@ impl<'a> Pool<'a> {
                 .unwrap_or_else(|| "unknown panic".into());
             RunOutput { status: Status::Failed, message: format!("the model panicked: {why}"), outputs: vec![] }
         });
+        crate::failpoint::hit("run.evaluated");
         // CPU first: its interval then lies inside the wall one, so cpu_s <= wall_s for one thread.
         let cpu_s = cpu.elapsed_s();
         let wall = start.elapsed();
@@ -396,6 +401,7 @@ impl<'a> Pool<'a> {
         ) {
             return self.fail(e.context("writing a part file"));
         }
+        crate::failpoint::hit("part.renamed");
         self.parts_written.fetch_add(1, Ordering::Relaxed);
         let mut settle = Vec::new();
         {
@@ -421,6 +427,48 @@ impl<'a> Pool<'a> {
         for first in settle {
             self.settle(first);
         }
+    }
+
+    /// Says which of the chunks `todo` other workers hold, which worker, and for how long, since
+    /// `waited`: a worker that waits on others never waits in silence.
+    pub fn report_wait(&self, todo: &[u64], waited: Duration) {
+        let now = super::claims::unix_now();
+        let mut held = Vec::new();
+        for &first in todo {
+            match self.claims.current(first) {
+                Ok(Some(c)) if c.state == super::claims::ClaimState::Running => held.push(c),
+                Ok(_) => {}
+                Err(e) => held_unreadable(&self.progress, first, &e),
+            }
+        }
+        if held.is_empty() {
+            return;
+        }
+        let stale_after = self.opts.stale_after.as_secs_f64();
+        let mut lines = vec![format!(
+            "waiting {:.0} s for {} chunk(s) other workers hold (a holder's runs are taken over once its process ends or it is silent for {stale_after:.0} s):",
+            waited.as_secs_f64(),
+            held.len()
+        )];
+        for c in held.iter().take(5) {
+            let runs = if c.n_runs == 1 { format!("run {}", c.run_id) } else { format!("runs {}..{}", c.run_id, c.run_id + c.n_runs) };
+            let who = if super::claims::unknown_taker(c) {
+                "an unknown worker (a takeover marker with no claim in it, left by an older uq)".to_string()
+            } else {
+                format!("{}:{}", c.host, c.pid)
+            };
+            let silent = now - c.heartbeat;
+            let verdict = if self.claims.is_stale(c) {
+                "stale: taken over on the next pass".to_string()
+            } else {
+                format!("taken over in {:.0} s if still silent", (stale_after - silent).max(0.0))
+            };
+            lines.push(format!("  {runs}: {who}, claimed {:.0} s ago, heartbeat {silent:.0} s ago; {verdict}", now - c.started));
+        }
+        if held.len() > 5 {
+            lines.push(format!("  ... and {} more", held.len() - 5));
+        }
+        self.progress.note("waiting", &lines.join("\n"));
     }
 
     /// Refreshes the heartbeat of every claim this process holds (under the `held` lock: see

@@ -112,6 +112,19 @@ impl Progress {
         }
     }
 
+    /// A line the user must see whatever the mode (what a worker is waiting for): above the bar,
+    /// as a JSON event, or on stderr.
+    pub fn note(&self, event: &str, message: &str) {
+        match self.mode {
+            ProgressMode::Bar => match &self.bar {
+                Some(bar) => bar.println(message),
+                None => eprintln!("{message}"),
+            },
+            ProgressMode::Json => println_flush(&json!({"event": event, "message": message}).to_string()),
+            ProgressMode::Quiet => eprintln!("{message}"),
+        }
+    }
+
     fn json_line(&self, event: &str, c: &Counts) {
         let line = json!({
             "event": event,
