@@ -25,6 +25,13 @@ pub struct Counters {
     /// keep their places.
     #[serde(default)]
     pub asleep_particle_steps: u64,
+    /// Sum over steps of the touching contacts that resist rolling ...
+    #[serde(default)]
+    pub rolling_contact_steps: u64,
+    /// ... and of those whose rolling torque exceeded `mu_r r_eff F_n` (the `epsd` law's dashpot
+    /// on a spring near its limit).
+    #[serde(default)]
+    pub rolling_over_limit_steps: u64,
 }
 
 impl Counters {

@@ -63,6 +63,10 @@ pub struct EnergyLedger {
     /// Kinetic energy of the particles put to sleep ([`super::sleep`]; 0 without sleeping).
     #[serde(default)]
     pub sleep_dissipation: f64,
+    /// The rolling dashpots' part of `rolling_dissipation` (the rest is plastic work at the limit
+    /// and springs lost at separation). Last: a stored world is a MessagePack array.
+    #[serde(default)]
+    pub rolling_dashpot_dissipation: f64,
 }
 
 impl EnergyLedger {

@@ -6,6 +6,7 @@
 //! contact law uses (damping ratio, `mu_s`, `mu_d`, stiffness rule, `r_K`).
 
 use super::restitution::{DampingRelation, damping_from_restitution};
+pub use super::rolling_resistance::RollingLaw;
 use uq_base::InputError;
 use serde::{Deserialize, Serialize};
 
@@ -43,6 +44,9 @@ pub struct ContactParams {
     /// Rolling damping ratio `eta_r`, in `[0, 1]`: `C_r = 2 eta_r sqrt(I_r k_r)`.
     #[serde(default)]
     pub rolling_damping: f64,
+    /// Which torque the rolling limit caps ([`RollingLaw`]).
+    #[serde(default)]
+    pub rolling_law: RollingLaw,
 }
 
 impl ContactParams {
@@ -57,6 +61,7 @@ impl ContactParams {
             damping_relation: DampingRelation::SchwagerPoeschel,
             rolling_friction: 0.0,
             rolling_damping: 0.0,
+            rolling_law: RollingLaw::Epsd,
         }
     }
 
@@ -64,6 +69,12 @@ impl ContactParams {
     pub fn with_rolling(mut self, mu_r: f64, eta_r: f64) -> Self {
         self.rolling_friction = mu_r;
         self.rolling_damping = eta_r;
+        self
+    }
+
+    /// The same parameters with the rolling limit capping as `law` says.
+    pub fn with_rolling_law(mut self, law: RollingLaw) -> Self {
+        self.rolling_law = law;
         self
     }
 
@@ -124,6 +135,8 @@ pub struct PairLaw {
     /// Rolling damping ratio `eta_r`.
     #[serde(default)]
     pub eta_r: f64,
+    #[serde(default)]
+    pub rolling_law: RollingLaw,
 }
 
 /// Stiffness and damping of one pair, computed when the pair enters the neighbour list.
@@ -145,6 +158,7 @@ impl PairLaw {
             mu_d: p.dynamic_friction_deg.to_radians().tan(),
             mu_r: p.rolling_friction,
             eta_r: p.rolling_damping,
+            rolling_law: p.rolling_law,
         }
     }
 

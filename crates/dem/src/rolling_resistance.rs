@@ -8,8 +8,16 @@
 //!   normal is not rolling and is not resisted); the stored torque is first turned into the
 //!   current tangent plane, its length kept;
 //! - its limit, full mobilisation: `|M_k| <= mu_r r_eff F_n` (the spring is rescaled to it);
-//! - the dashpot `M_d = -C_r w_t` while the spring holds, none at full mobilisation (Ai's
-//!   `f = 0`: the plastic torque alone then acts, so the limit is exactly `mu_r r_eff F_n`).
+//! - the dashpot `M_d = -C_r w_t`.
+//!
+//! Two laws differ in what the limit caps ([`RollingLaw`]):
+//! - `Epsd` (Ai's type C with `f = 0`, LIGGGHTS' `epsd`): the limit caps the spring; the dashpot
+//!   acts only while the spring holds and is added on top of it, so a moving contact whose
+//!   spring is near the limit can carry more than `mu_r r_eff F_n`;
+//! - `Sds` (LAMMPS' `rolling sds`): the limit caps spring plus dashpot together, and the spring is
+//!   set back to the capped total minus the dashpot, so the torque never exceeds the limit.
+//!
+//! Below the limit the two are the same law. Without damping they are the same law everywhere.
 //!
 //! The stated rules (docs/rolling.md says why):
 //! - rolling radius `r_eff = r_i r_j / (r_i + r_j)`, against a wall `r_i`;
@@ -22,6 +30,27 @@
 //! contact type whose `mu_r > 0`, and a world keeps no rolling state otherwise.
 
 use super::vec3::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// Which torque the limit `mu_r r_eff F_n` caps (see the module's text).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RollingLaw {
+    /// The spring alone; the dashpot only while the spring holds (Ai et al. type C, LIGGGHTS `epsd`).
+    #[default]
+    Epsd,
+    /// Spring plus dashpot (LAMMPS `rolling sds`).
+    Sds,
+}
+
+impl RollingLaw {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RollingLaw::Epsd => "epsd",
+            RollingLaw::Sds => "sds",
+        }
+    }
+}
 
 /// Prefactor of the rolling stiffness `k_r = ROLLING_STIFFNESS_FACTOR k_n mu_r^2 r_eff^2` (3D).
 pub const ROLLING_STIFFNESS_FACTOR: f64 = 2.25;
@@ -35,6 +64,7 @@ pub struct RollingCoefficients {
     pub cr: f64,
     /// `mu_r r_eff` [m]: the limit torque is this times `F_n`.
     pub arm: f64,
+    pub law: RollingLaw,
 }
 
 /// Rolling radius of a particle pair.
@@ -55,7 +85,7 @@ pub fn contact_inertia(inertia: f64, mass: f64, radius: f64) -> f64 {
 pub fn coefficients(mu_r: f64, eta_r: f64, kn: f64, r_eff: f64, inv_i_r: f64) -> RollingCoefficients {
     let arm = mu_r * r_eff;
     let kr = ROLLING_STIFFNESS_FACTOR * kn * arm * arm;
-    RollingCoefficients { kr, cr: 2.0 * eta_r * (kr / inv_i_r).sqrt(), arm }
+    RollingCoefficients { kr, cr: 2.0 * eta_r * (kr / inv_i_r).sqrt(), arm, law: RollingLaw::Epsd }
 }
 
 /// Constants of a particle-particle contact.
@@ -77,11 +107,16 @@ pub fn pw_coefficients(mu_r: f64, eta_r: f64, kn: f64, ri: f64, mi: f64, ii: f64
 pub struct RollingOutput {
     /// Torque on the first body (the second gets its opposite).
     pub torque: Vec3,
-    /// Energy dissipated during the step [J]: the dashpot's while the spring holds, the plastic
-    /// work (spring work minus what it stores more) at full mobilisation.
+    /// Energy dissipated during the step [J]: the dashpot's, and the plastic work (spring work
+    /// minus what it stores more) at full mobilisation.
     pub dissipation: f64,
+    /// The dashpot's part of `dissipation`: `C_r |w_t|^2 dt` while the limit does not bind.
+    pub dashpot_dissipation: f64,
     /// The spring is at its limit (full mobilisation).
     pub saturated: bool,
+    /// The torque exceeds the limit `mu_r r_eff F_n` (`Epsd` only: its dashpot on a spring
+    /// near the limit).
+    pub over_limit: bool,
 }
 
 /// Evaluates the torque of a touching contact. `n`: unit normal; `w_rel`: `w_i - w_j` over the
@@ -97,24 +132,50 @@ pub fn evaluate(n: Vec3, w_rel: Vec3, fn_: f64, dt: f64, c: &RollingCoefficients
     m -= dtheta * c.kr;
     let limit = c.arm * fn_.max(0.0);
     let m2 = m.norm2();
-    let (damping, dissipation, saturated) = if dt > 0.0 && m2 > limit * limit {
+    // Without damping `sds` is `epsd`: it takes `epsd`'s branch, whose spring trapezoid books the
+    // step on which the spring saturates more closely.
+    let (damping, dissipation, dashpot, saturated) = if dt > 0.0 && c.law == RollingLaw::Sds && c.cr > 0.0 {
+        let damping = wt * -c.cr;
+        let dashpot = c.cr * wt.norm2() * dt;
+        let total = m + damping;
+        let t2 = total.norm2();
+        if t2 > limit * limit {
+            // As LAMMPS: the total is capped and the spring set to what is left of it.
+            // The dashpot's and the spring's work are then one slip at the limit torque, booked
+            // as plastic: a dashpot torque above the limit winds the spring against it, so
+            // neither part alone means anything. The work is the capped total's over the step
+            // (it changes little from step to step at the limit), less what the spring stores
+            // more; splitting it into the spring's trapezoid and the dashpot's current torque
+            // would book half the dashpot's change over each step (0.6 % of a roll's work).
+            let capped = total * (limit / t2.sqrt());
+            m = capped - damping;
+            let plastic = (stored.norm2() - m.norm2()) / (2.0 * c.kr) - capped.dot(dtheta);
+            (damping, plastic, 0.0, true)
+        } else {
+            (damping, dashpot, dashpot, false)
+        }
+    } else if dt > 0.0 && m2 > limit * limit {
         m *= if m2 > 0.0 { limit / m2.sqrt() } else { 0.0 };
         // Trapezoid work of the torque on the relative rotation, minus the spring energy gained:
         // exactly zero while the spring holds; the plastic work `M_max |dtheta|` at the limit.
         let plastic = (stored.norm2() - m.norm2()) / (2.0 * c.kr) - 0.5 * (stored + m).dot(dtheta);
-        (Vec3::ZERO, plastic, true)
+        (Vec3::ZERO, plastic, 0.0, true)
     } else if dt > 0.0 {
         let damping = wt * -c.cr;
-        (damping, c.cr * wt.norm2() * dt, false)
+        let dashpot = c.cr * wt.norm2() * dt;
+        (damping, dashpot, dashpot, false)
     } else {
         // A pure evaluation (after particles, walls or parameters changed) cannot know whether
         // the last step ended at the limit, where the dashpot is off: the spring alone acts,
         // which is within the limit either way. (With the dashpot, a sphere rolling at 0.1 m/s
         // would get ~800 times the limit torque for that half step.)
-        (Vec3::ZERO, 0.0, false)
+        (Vec3::ZERO, 0.0, 0.0, false)
     };
     *spring = m;
-    RollingOutput { torque: m + damping, dissipation, saturated }
+    let torque = m + damping;
+    // Relative slack for rounding: a capped torque is the limit to a few ulps.
+    let over_limit = damping != Vec3::ZERO && torque.norm2() > limit * limit * (1.0 + 1e-9);
+    RollingOutput { torque, dissipation, dashpot_dissipation: dashpot, saturated, over_limit }
 }
 
 /// The stored torque turned into the plane normal to `n`, its length kept.
@@ -308,5 +369,68 @@ mod tests {
         // Damping lowers it; off, nothing.
         assert!(stability(0.1, 0.5, 1.0e6, 0.005, 1.0 / 1.0e-8, 1.0 / 3.5e-8).1 < dt);
         assert_eq!(stability(0.0, 0.5, 1.0e6, 0.005, 1.0, 1.0), (0.0, f64::INFINITY));
+    }
+
+    /// A contact at its limit, turning fast: `epsd` adds its dashpot on top of the capped
+    /// spring; `sds` keeps the total at the limit and books the same plastic work per step.
+    #[test]
+    fn sds_caps_spring_plus_dashpot_and_epsd_does_not() {
+        let fn_ = 0.0057;
+        let w = Vec3::new(0.0, 20.0, 0.0);
+        let dt = 2.0e-6;
+        for (law, over) in [(RollingLaw::Epsd, true), (RollingLaw::Sds, false)] {
+            let c = RollingCoefficients { law, ..coeffs(0.3) };
+            let limit = c.arm * fn_;
+            // Just below the limit, so this step's increment does not saturate the spring.
+            let mut spring = Vec3::new(0.0, -0.999 * limit + c.kr * w.y * dt, 0.0);
+            let out = evaluate(N, w, fn_, dt, &c, &mut spring);
+            assert_eq!(out.over_limit, over, "{law:?}");
+            let ratio = out.torque.norm() / limit;
+            match law {
+                // the dashpot's C_r w over the limit: about 0.114 w / F_n here (issue's figure)
+                RollingLaw::Epsd => assert!(ratio > 1.5, "{ratio}"),
+                RollingLaw::Sds => assert!((ratio - 1.0).abs() <= 1e-12 && out.saturated, "{ratio}"),
+            }
+            let below_limit = if law == RollingLaw::Epsd { c.cr * w.norm2() * dt } else { 0.0 };
+            assert_eq!(out.dashpot_dissipation, below_limit, "{law:?}");
+        }
+    }
+
+    /// In steady rolling at the limit the `sds` torque is the limit, its spring stays put, and
+    /// what it dissipates per step is `M_max |dtheta|`, all of it slip at the limit.
+    #[test]
+    fn sds_at_the_limit_dissipates_the_limit_torque_s_work() {
+        let c = RollingCoefficients { law: RollingLaw::Sds, ..coeffs(0.3) };
+        let fn_ = 0.0057;
+        let limit = c.arm * fn_;
+        let (w, dt) = (Vec3::new(0.0, 20.0, 0.0), 2.0e-6);
+        let mut spring = Vec3::ZERO;
+        let (mut total, mut dashpot) = (0.0, 0.0);
+        for k in 0..2000 {
+            let out = evaluate(N, w, fn_, dt, &c, &mut spring);
+            if k >= 1000 {
+                assert!(out.saturated && (out.torque.norm() - limit).abs() <= 1e-15);
+                total += out.dissipation;
+                dashpot += out.dashpot_dissipation;
+            }
+        }
+        let expected = limit * w.y * dt * 1000.0;
+        assert!((total - expected).abs() <= 1e-12 * expected, "{total:e} vs {expected:e}");
+        assert_eq!(dashpot, 0.0);
+    }
+
+    /// Below the limit, and without damping anywhere, the two laws are one law to the bit.
+    #[test]
+    fn the_laws_agree_below_the_limit_and_without_damping() {
+        // 300 steps at 1e-3 rad/s stay at 0.4 of the limit; at 20 rad/s the spring saturates.
+        for (eta, w) in [(0.3, Vec3::new(0.0, 1.0e-3, 0.0)), (0.0, Vec3::new(0.0, 20.0, 0.0))] {
+            let (a, b) = (coeffs(eta), RollingCoefficients { law: RollingLaw::Sds, ..coeffs(eta) });
+            let (mut sa, mut sb) = (Vec3::ZERO, Vec3::ZERO);
+            for _ in 0..300 {
+                let (oa, ob) = (evaluate(N, w, 0.0057, 2.0e-6, &a, &mut sa), evaluate(N, w, 0.0057, 2.0e-6, &b, &mut sb));
+                assert_eq!((oa.torque, oa.dissipation, oa.saturated), (ob.torque, ob.dissipation, ob.saturated), "eta {eta}");
+                assert!(!oa.over_limit);
+            }
+        }
     }
 }

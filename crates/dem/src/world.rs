@@ -666,6 +666,9 @@ impl World {
         self.ledger.normal_dissipation += t.normal_dissipation;
         self.ledger.friction_dissipation += t.friction_dissipation;
         self.ledger.rolling_dissipation += t.rolling_dissipation;
+        self.ledger.rolling_dashpot_dissipation += t.rolling_dashpot_dissipation;
+        self.counters.rolling_contact_steps += t.rolling_contacts;
+        self.counters.rolling_over_limit_steps += t.rolling_over_limit;
         self.ledger.wall_work += t.wall_work;
         self.overlap_ratio = t.max_overlap_ratio;
         self.peak_overlap_ratio = self.peak_overlap_ratio.max(t.max_overlap_ratio);

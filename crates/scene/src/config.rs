@@ -5,6 +5,7 @@
 //! name `--set` and a study's inputs use (see [`super::fields`]).
 
 use uq_base::InputError;
+pub use uq_dem::material::RollingLaw;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -64,6 +65,63 @@ pub struct Material {
     /// Rolling damping ratio `eta_r`, in [0, 1] (acts only where `rolling_friction > 0`).
     #[serde(default)]
     pub rolling_damping: f64,
+    /// What the rolling limit caps: `"epsd"` the spring (default), `"sds"` spring plus dashpot.
+    /// Left out of the file when `epsd`, so scenes without it keep their form and hash.
+    #[serde(default, skip_serializing_if = "LawChoice::is_default")]
+    pub rolling_law: LawChoice,
+}
+
+/// A rolling law as a scene names it: `"epsd"` or `"sds"`, or, since a study's inputs are
+/// numbers, 0 or 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LawChoice(pub RollingLaw);
+
+impl LawChoice {
+    fn is_default(&self) -> bool {
+        self.0 == RollingLaw::Epsd
+    }
+}
+
+impl Serialize for LawChoice {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.0.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for LawChoice {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        const ALLOWED: &str = "\"epsd\" (or 0: the limit caps the spring) or \"sds\" (or 1: spring plus dashpot)";
+        impl serde::de::Visitor<'_> for V {
+            type Value = LawChoice;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "a rolling law: {ALLOWED}")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<LawChoice, E> {
+                match v {
+                    "epsd" => Ok(LawChoice(RollingLaw::Epsd)),
+                    "sds" => Ok(LawChoice(RollingLaw::Sds)),
+                    _ => Err(E::custom(format!("{v:?} is not a rolling law: {ALLOWED}"))),
+                }
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<LawChoice, E> {
+                if v == 0.0 {
+                    Ok(LawChoice(RollingLaw::Epsd))
+                } else if v == 1.0 {
+                    Ok(LawChoice(RollingLaw::Sds))
+                } else {
+                    Err(E::custom(format!("{v} is not a rolling law: {ALLOWED}")))
+                }
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<LawChoice, E> {
+                self.visit_f64(v as f64)
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<LawChoice, E> {
+                self.visit_f64(v as f64)
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -35,6 +35,12 @@ pub(crate) struct ForceTally {
     pub normal_dissipation: f64,
     pub friction_dissipation: f64,
     pub rolling_dissipation: f64,
+    /// The rolling dashpots' part of `rolling_dissipation`.
+    pub rolling_dashpot_dissipation: f64,
+    /// Touching contacts that resist rolling, evaluated with a step ...
+    pub rolling_contacts: u64,
+    /// ... and those of them whose torque exceeded the limit.
+    pub rolling_over_limit: u64,
     /// Work done by moving walls on the particles.
     pub wall_work: f64,
     /// Largest overlap / radius of the smaller body.
@@ -49,6 +55,9 @@ impl ForceTally {
         self.normal_dissipation = 0.0;
         self.friction_dissipation = 0.0;
         self.rolling_dissipation = 0.0;
+        self.rolling_dashpot_dissipation = 0.0;
+        self.rolling_contacts = 0;
+        self.rolling_over_limit = 0;
         self.wall_work = 0.0;
         self.max_overlap_ratio = 0.0;
     }
@@ -165,16 +174,31 @@ struct Sums {
     normal_dissipation: f64,
     friction_dissipation: f64,
     rolling_dissipation: f64,
+    rolling_dashpot: f64,
+    rolling_contacts: u64,
+    rolling_over_limit: u64,
     wall_work: f64,
     max_ratio: f64,
 }
 
 impl Sums {
+    /// Books one rolling evaluation of a touching contact.
+    #[inline(always)]
+    fn roll(&mut self, r: &rolling_resistance::RollingOutput, stepped: bool) {
+        self.rolling_dissipation += r.dissipation;
+        self.rolling_dashpot += r.dashpot_dissipation;
+        self.rolling_contacts += stepped as u64;
+        self.rolling_over_limit += r.over_limit as u64;
+    }
+
     fn of(t: &ForceTally) -> Sums {
         Sums {
             normal_dissipation: t.normal_dissipation,
             friction_dissipation: t.friction_dissipation,
             rolling_dissipation: t.rolling_dissipation,
+            rolling_dashpot: t.rolling_dashpot_dissipation,
+            rolling_contacts: t.rolling_contacts,
+            rolling_over_limit: t.rolling_over_limit,
             wall_work: t.wall_work,
             max_ratio: t.max_overlap_ratio,
         }
@@ -183,6 +207,9 @@ impl Sums {
         t.normal_dissipation = self.normal_dissipation;
         t.friction_dissipation = self.friction_dissipation;
         t.rolling_dissipation = self.rolling_dissipation;
+        t.rolling_dashpot_dissipation = self.rolling_dashpot;
+        t.rolling_contacts = self.rolling_contacts;
+        t.rolling_over_limit = self.rolling_over_limit;
         t.wall_work = self.wall_work;
         t.max_overlap_ratio = self.max_ratio;
     }

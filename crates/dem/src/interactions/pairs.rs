@@ -50,7 +50,8 @@ fn particle_pairs_with<const ROLLING: bool, const SLEEPING: bool>(p: &mut Partic
 /// The rolling constants of the pair `(i, j)` with normal stiffness `kn`.
 #[inline(always)]
 fn pair_rolling(law: &PairLaw, kn: f64, p: &PairState, i: usize, j: usize) -> RollingCoefficients {
-    rolling_resistance::pp_coefficients(law.mu_r, law.eta_r, kn, p.radius[i], p.mass[i], p.inertia[i], p.radius[j], p.mass[j], p.inertia[j])
+    let c = rolling_resistance::pp_coefficients(law.mu_r, law.eta_r, kn, p.radius[i], p.mass[i], p.inertia[i], p.radius[j], p.mass[j], p.inertia[j]);
+    RollingCoefficients { law: law.rolling_law, ..c }
 }
 
 /// The pair loop's state, and the row whose force and torque are being summed (added to the
@@ -115,7 +116,7 @@ impl<const ROLLING: bool> PairLoop<'_, ROLLING> {
                 let r = rolling_resistance::evaluate(nrm.get(l), p.angular_velocity[i] - p.angular_velocity[j], out.normal_force.0[l], self.s.dt, &c, &mut self.s.roll[k]);
                 self.ti += r.torque;
                 self.s.torque[j] -= r.torque;
-                self.s.sums.rolling_dissipation += r.dissipation;
+                self.s.sums.roll(&r, self.s.dt > 0.0);
             }
         }
     }
@@ -242,6 +243,9 @@ fn pair_kernel<const ROLLING: bool, const SLEEPING: bool>(
     tally.friction_dissipation += sums.friction_dissipation;
     if ROLLING {
         tally.rolling_dissipation += sums.rolling_dissipation;
+        tally.rolling_dashpot_dissipation += sums.rolling_dashpot;
+        tally.rolling_contacts += sums.rolling_contacts;
+        tally.rolling_over_limit += sums.rolling_over_limit;
     }
     tally.max_overlap_ratio = tally.max_overlap_ratio.max(sums.max_ratio);
 }

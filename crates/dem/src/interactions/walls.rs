@@ -84,14 +84,15 @@ impl<const ROLLING: bool> WallLoop<'_, ROLLING> {
                 let c = self.rolling(self.s.phys[k].kn, i);
                 let r = rolling_resistance::evaluate(nrm.get(l), p.angular_velocity[i], out.normal_force.0[l], self.s.dt, &c, &mut self.s.roll[k]);
                 self.s.torque[i] += r.torque;
-                self.s.sums.rolling_dissipation += r.dissipation;
+                self.s.sums.roll(&r, self.s.dt > 0.0);
             }
         }
     }
 
     #[inline(always)]
     fn rolling(&self, kn: f64, i: usize) -> RollingCoefficients {
-        rolling_resistance::pw_coefficients(self.s.law.mu_r, self.s.law.eta_r, kn, self.s.p.radius[i], self.s.p.mass[i], self.s.p.inertia[i])
+        let c = rolling_resistance::pw_coefficients(self.s.law.mu_r, self.s.law.eta_r, kn, self.s.p.radius[i], self.s.p.mass[i], self.s.p.inertia[i]);
+        RollingCoefficients { law: self.s.law.rolling_law, ..c }
     }
 
     /// Entry `k` (particle `i`) no longer touches: the spring's energy is lost.
@@ -171,5 +172,6 @@ fn wall_kernel<const ROLLING: bool, const SLEEPING: bool>(
 /// The rolling constants of particle `i` against a wall with normal stiffness `kn`.
 #[inline(always)]
 pub(super) fn wall_rolling(law: &PairLaw, kn: f64, p: &Particles, i: usize) -> RollingCoefficients {
-    rolling_resistance::pw_coefficients(law.mu_r, law.eta_r, kn, p.radius[i], p.mass[i], p.inertia[i])
+    let c = rolling_resistance::pw_coefficients(law.mu_r, law.eta_r, kn, p.radius[i], p.mass[i], p.inertia[i]);
+    RollingCoefficients { law: law.rolling_law, ..c }
 }

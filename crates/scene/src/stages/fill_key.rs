@@ -2,6 +2,7 @@
 //! reused only where it is the same.
 
 use super::*;
+use uq_dem::material::RollingLaw;
 
 /// Exactly the inputs the fill and settle stage depends on: a settled placement is reused only
 /// for a run whose key is equal. The lip, the gate's motion, the discharge's contact parameters
@@ -70,16 +71,22 @@ pub struct KeyMaterial {
     /// `(rolling_friction, rolling_damping)`, present only when the stage resists rolling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rolling: Option<(f64, f64)>,
+    /// The rolling law, present only when the stage resists rolling under another law than
+    /// `epsd`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_law: Option<RollingLaw>,
 }
 
 impl KeyMaterial {
     pub(super) fn new(m: &Material) -> KeyMaterial {
         let rolling = (m.rolling_friction > 0.0).then_some((m.rolling_friction, m.rolling_damping));
+        let rolling_law = (m.rolling_friction > 0.0 && m.rolling_law.0 != RollingLaw::Epsd).then_some(m.rolling_law.0);
         KeyMaterial {
             restitution: m.restitution,
             static_friction_deg: m.static_friction_deg,
             dynamic_friction_deg: m.dynamic_friction_deg,
             rolling,
+            rolling_law,
         }
     }
 }

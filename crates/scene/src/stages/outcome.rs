@@ -108,6 +108,13 @@ impl Outcome {
         // Of `particle_steps`, those of sleeping particles (0 without sleeping).
         v.push(("asleep_particle_steps".to_string(), self.counters.asleep_particle_steps as f64));
         v.push(("dt_stable_s".to_string(), self.dt_stable_s));
+        // Rolling resistance: the dashpot's part of `energy_rolling_dissipation_j` (while the
+        // limit does not bind), and how often a rolling contact's torque exceeded the limit.
+        v.push(("energy_rolling_dashpot_j".to_string(), self.energy.as_ref().map_or(f64::NAN, |b| b.ledger.rolling_dashpot_dissipation)));
+        let c = &self.counters;
+        v.push(("rolling_contact_steps".to_string(), c.rolling_contact_steps as f64));
+        let frac = if c.rolling_contact_steps > 0 { c.rolling_over_limit_steps as f64 / c.rolling_contact_steps as f64 } else { 0.0 };
+        v.push(("rolling_over_limit_frac".to_string(), frac));
         v
     }
 

@@ -6,7 +6,8 @@ use super::*;
 pub(super) fn contact_params(s: &SceneConfig, m: &Material, kn: f64) -> ContactParams {
     let stiffness = if kn > 0.0 { Stiffness::Direct(kn) } else { Stiffness::YoungsModulus(s.stiffness.youngs_modulus) };
     let mut p = ContactParams::new(m.restitution, m.static_friction_deg, m.dynamic_friction_deg, stiffness)
-        .with_rolling(m.rolling_friction, m.rolling_damping);
+        .with_rolling(m.rolling_friction, m.rolling_damping)
+        .with_rolling_law(m.rolling_law.0);
     p.stiffness_ratio = s.stiffness.tangential_ratio;
     p
 }
