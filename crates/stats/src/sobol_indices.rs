@@ -1,13 +1,33 @@
 //! Sobol sensitivity indices from a Saltelli design: first order by Saltelli et al. (2010),
 //! total by Jansen (1999), with bootstrap intervals.
 //!
-//! With `f_A`, `f_B`, `f_ABi` the outputs of sample `j` in blocks `A`, `B`, `AB_i`, and `V` the
-//! variance of all `f_A` and `f_B` together:
-//! - `S1_i = mean_j[ f_B (f_ABi - f_A) ] / V`          (Saltelli et al. 2010, table 2 (b))
+//! With `f_A`, `f_B`, `f_ABi` the outputs of sample `j` in blocks `A`, `B`, `AB_i`, and `f0`, `V`
+//! the mean and variance of all `f_A` and `f_B` together:
+//! - `S1_i = mean_j[ (f_B - f0) (f_ABi - f_A) ] / V`   (Saltelli et al. 2010, table 2 (b), centred)
 //! - `ST_i = mean_j[ (f_A - f_ABi)^2 ] / (2 V)`       (Jansen 1999; Saltelli et al. 2010 (f))
 //!
+//! The centring is what keeps `S1` usable on an output far from zero: uncentred,
+//! `mean_j[ f_B (f_ABi - f_A) ]` carries `f0 mean_j(f_ABi - f_A)`, whose expectation is zero but
+//! whose sd is `f0 sqrt(2 (V_Ti + sigma^2) / N)`, i.e. it grows with the output's mean over its
+//! sd. On `35 + x1 + 2 x2 + 3 x3` with independent noise sd 0.5 at `N = 1024` that is an error
+//! of sd ~0.6 against ~0.02 centred. Jansen's `ST` is a function of differences and needs no
+//! centring.
+//!
+//! When the output is `g(x) + e` with a noise `e` (variance `sigma^2`) drawn independently for
+//! every row, so that it does not cancel between a sample's `A`, `B` and `AB_i` rows (a DEM
+//! discharge's chaos), `V` estimates `V_g + sigma^2` and
+//! - `S1_i` estimates `V_i / (V_g + sigma^2)`: `e_B` is independent of `f_ABi - f_A`, so the
+//!   noise enters the denominator only; this is the noisy output's first-order index;
+//! - `ST_i` estimates `(V_Ti + sigma^2) / (V_g + sigma^2)`: `e_A - e_ABi` has variance
+//!   `2 sigma^2`, so every input's total index holds the whole noise variance too (the noise
+//!   acts as an interaction with every input).
+//!
+//! Noise that is a function of a seed the rows share (the analytic models' placement noise)
+//! cancels in the differences and leaves `V_i / (V_g + sigma^2)` and `V_Ti / (V_g + sigma^2)`.
+//!
 //! The bootstrap resamples sample indices `j`, each carrying all its blocks, so `A_j`, `B_j` and
-//! `AB_i,j` stay aligned.
+//! `AB_i,j` stay aligned; each replicate centres on its own `f0`, as the estimator it
+//! replicates does.
 
 use crate::bootstrap::{Bootstrap, Estimate, bootstrap_weighted};
 use crate::design::{Block, SaltelliLabel};
@@ -102,7 +122,7 @@ impl SaltelliOutputs {
             }
             let (a, b) = (self.f_a[j], self.f_b[j]);
             for (i, &ab) in self.f_ab[j * d..(j + 1) * d].iter().enumerate() {
-                out[i] += wj * b * (ab - a);
+                out[i] += wj * (b - mean) * (ab - a);
                 out[d + i] += wj * (a - ab) * (a - ab);
             }
         }
