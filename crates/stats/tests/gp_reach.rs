@@ -4,7 +4,7 @@
 #[path = "gp_common/mod.rs"]
 mod common;
 
-use uq_stats::gp::{Gp, Marginal, ReachOptions, candidates, reach};
+use uq_stats::gp::{Gp, Marginal, ReachOptions, candidates, candidates_in, reach, reach_in};
 
 /// `y = 10 x1 + N(0, 0.3^2)` on the unit square, `x2` inert, fitted to 60 runs.
 fn ramp() -> Gp {
@@ -98,4 +98,73 @@ fn the_intervals_of_the_maximum_and_the_share_cover_them() {
     eprintln!("in their 95 % intervals over {reps} data sets: the maximum {max_inside}, the share above {t} ({share:.4}) {share_inside}");
     assert!(max_inside >= 51, "maximum: {max_inside}/{reps}");
     assert!(share_inside >= 51, "share: {share_inside}/{reps}");
+}
+
+/// Pure noise, sd 1, on 25 runs of the unit square: a flat latent function with a posterior
+/// uncertain everywhere.
+fn flat() -> Gp {
+    let (n, d) = (25, 2);
+    let x = common::latin_hypercube(n, d, 401);
+    let y: Vec<f64> = common::normals(n, 402).iter().map(|z| 20.0 + z).collect();
+    Gp::fit(&x, &y, d, &Default::default()).unwrap()
+}
+
+#[test]
+fn the_maximum_is_the_median_of_the_realisations_maxima() {
+    // the point and its interval describe one law, that of max_x f(x) over the candidates: the
+    // point is checked against the median of exact joint posterior draws' maxima on the same
+    // points (a second method: no Fourier features). The median of 200 realisations has sd
+    // ~1.25 s / sqrt(200) for s the maxima's sd; 4 of those bounds the two estimates' difference
+    // (each with that sd: 4 / sqrt(2) = 2.8 sd of the difference)
+    let gp = flat();
+    let id = |u: f64| u;
+    let marginals: Vec<Marginal> = vec![&id; 2];
+    let opts = ReachOptions { candidates: 300, seed: 9, ..ReachOptions::default() };
+    let out = &reach(&gp, &marginals, &[0.0], &opts)[0];
+    eprintln!("{out:?}");
+    let mut pts = candidates(&marginals, &opts);
+    pts.extend_from_slice(&out.best_x);
+    let draws = gp.sample_posterior(&pts, 2000, 10);
+    let mut maxima: Vec<f64> = draws.iter().map(|d| d.iter().copied().fold(f64::NEG_INFINITY, f64::max)).collect();
+    maxima.sort_by(f64::total_cmp);
+    let median = maxima[maxima.len() / 2];
+    let mean = maxima.iter().sum::<f64>() / maxima.len() as f64;
+    let sd = (maxima.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / (maxima.len() - 1) as f64).sqrt();
+    let tol = 4.0 * 1.25 * sd / 200f64.sqrt();
+    assert!((out.max.value - median).abs() < tol, "max {:?} vs exact draws' median {median} (tolerance {tol})", out.max);
+    assert!(out.max.lo <= out.max.value && out.max.value <= out.max.hi, "{:?}", out.max);
+    // where the surrogate is uncertain the mean's own maximum is below the maximum's law: the
+    // mean is the average of realisations that each peak somewhere else. Reported as the point
+    // with that interval, it sat below the interval's lower end here
+    assert!(out.mean_max < out.max.lo, "mean's maximum {} vs {:?}", out.mean_max, out.max);
+    // and the share of realisations reaching the point is one half, by what a median is
+    let at = &reach(&gp, &marginals, &[out.max.value], &opts)[0];
+    assert!((at.p_somewhere - 0.5).abs() <= 0.01, "{}", at.p_somewhere);
+}
+
+#[test]
+fn a_box_keeps_the_search_inside_the_planned_ranges() {
+    // the ramp's maximum over x1 <= 0.8 is 8, at x1 = 0.8; over the unit cube it is 10. With
+    // the box, no candidate, best point or region lies outside it, and 9 is out of reach
+    let gp = ramp();
+    let id = |u: f64| u;
+    let marginals: Vec<Marginal> = vec![&id; 2];
+    let bounds = [(0.0, 0.8), (0.0, 1.0)];
+    let opts = ReachOptions { seed: 3, ..ReachOptions::default() };
+    let cands = candidates_in(&marginals, &bounds, &opts);
+    assert_eq!(cands.len(), opts.candidates * 2);
+    assert!(cands.chunks(2).all(|p| p[0] <= 0.8));
+    let out = reach_in(&gp, &marginals, &bounds, &[7.0, 9.0], &opts);
+    let (seven, nine) = (&out[0], &out[1]);
+    eprintln!("{seven:?}\n{nine:?}");
+    // as in the ramp test: the fit's mean is pinned to +/- 0.3 by the runs near x1 = 0.8
+    assert!(seven.best_x[0] <= 0.8 && seven.best_x[0] > 0.79, "{:?}", seven.best_x);
+    assert!((seven.mean_max - 8.0).abs() < 0.3, "{}", seven.mean_max);
+    assert!(seven.max.lo <= 8.0 && 8.0 <= seven.max.hi, "{:?}", seven.max);
+    // y >= 7 on x1 in [0.7, 0.8]: an eighth of the box (conditional on the box)
+    assert!((seven.share.value - 0.125).abs() < 0.03, "{:?}", seven.share);
+    let region = seven.region.as_ref().expect("7 is reached");
+    assert!(region[0].1 <= 0.8, "{region:?}");
+    // 9 is 1 above the box's maximum, ~10 of the surrogate's sds
+    assert!(nine.p_somewhere < 0.01, "{}", nine.p_somewhere);
 }

@@ -57,10 +57,13 @@ fn exact_and_pathwise_draws_have_the_posterior_law() {
     let (dm, dc) = deviations(&paths, &post.mean, &post.cov);
     eprintln!("pathwise: mean {dm:.3}, cov {dc:.3}");
     assert!(dm < 0.08 && dc < 0.1, "pathwise draws: mean {dm}, cov {dc}");
-    // one set of 500 frequencies: the prior's covariance is off by ~sf2 / sqrt(500) = 4.5 %,
-    // which conditioning shrinks; 0.25 bounds it with the sampling error of 4000 draws
-    let one = gp.sample_paths(&pts, 4000, 500, 7);
-    let (_, dc) = deviations(&one, &post.mean, &post.cov);
-    eprintln!("one frequency set: cov {dc:.3}");
-    assert!(dc < 0.25, "one frequency set: cov {dc}");
+    // one call, 4000 draws with only 10 frequencies each: every realisation draws its own, so
+    // over the draws the prior covariance is the kernel's exactly and the same sampling
+    // tolerance holds. Shared by all draws, 10 frequencies would put the prior covariance off by
+    // ~sf2 / sqrt(10) = 0.3 of the variance scale at the point outside the runs' hull, where
+    // conditioning does not remove it
+    let one = gp.sample_paths(&pts, 4000, 10, 7);
+    let (dm, dc) = deviations(&one, &post.mean, &post.cov);
+    eprintln!("10 frequencies per draw: mean {dm:.3}, cov {dc:.3}");
+    assert!(dm < 0.08 && dc < 0.1, "10 frequencies per draw: mean {dm}, cov {dc}");
 }

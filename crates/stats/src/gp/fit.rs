@@ -10,6 +10,11 @@
 //!
 //! so one evaluation costs a Cholesky factorisation, one inverse and `O(n^2 d)` more.
 //!
+//! With [`Likelihood::Restricted`] the objective is `-ln p_R(y) = -ln p(y) + 1/2 ln|H^T K^-1 H|
+//! - p/2 ln(2 pi)` (`select` says why) and its gradient is the same with `K^-1` replaced by
+//! `P = K^-1 - K^-1 H (H^T K^-1 H)^-1 H^T K^-1` and `n` by `n - p` (`d ln|H^T K^-1 H| =
+//! -tr((H^T K^-1 H)^-1 H^T K^-1 dK K^-1 H)`, which is what turns `K^-1` into `P`; `tr(P K) = n - p`).
+//!
 //! Bounds on the unit cube and standardised `y`: `l in [0.1, 100]`, `sf2 in [1e-6, 1e6]`,
 //! `sn2 in [1e-8, 2]` (the noise at least `1e-8` of the output variance). The lower length
 //! scale is what keeps the noise identifiable: with a few hundred runs in three or more inputs,
@@ -29,10 +34,18 @@
 //! The noise interval (`Gp::noise_sd_interval`) is a Wald interval on `ln sn2`: its variance is
 //! the `ln sn2` entry of the inverse of the observed information (the Hessian of `-ln p(y)` at
 //! the optimum, by central differences of the analytic gradient, over the parameters not on a
-//! bound), so the other hyperparameters' uncertainty is accounted for to second order.
+//! bound), so the other hyperparameters' uncertainty is accounted for to second order: the
+//! marginal variance, not the conditional `1 / H_pp`, which ignores that the other parameters
+//! move with `sn2` and is too narrow by the factor `H_pp (H^-1)_pp >= 1`, most where a direction
+//! that involves the noise is flat. Where the observed information is not positive definite its
+//! inverse is no variance at all (and where it is nearly singular, its smallest eigenvalue below
+//! [`FLAT`] of its largest, the quadratic approximation fails over the interval's width), and
+//! the interval is the profile-likelihood interval
+//! (`Gp::noise_sd_profile_interval`) instead, which needs no curvature: it asks how far `sn2` can
+//! move before the likelihood, maximised over the others, drops by `chi2_1(level) / 2`.
 
 use super::kernel::{Kernel, Scaled, gram};
-use super::model::{Factor, Gp, GpData, GpError, Mean, standardise};
+use super::model::{Factor, Gp, GpData, GpError, Likelihood, Mean, standardise};
 use crate::normal::quantile as normal_quantile;
 use super::optim::minimise;
 use super::random::{derive, rng, stream, uniform_open};
@@ -46,6 +59,9 @@ pub const SIGNAL_VARIANCE_BOUNDS: (f64, f64) = (1e-6, 1e6);
 pub const NOISE_VARIANCE_BOUNDS: (f64, f64) = (1e-8, 2.0);
 /// How many optima of the subset starts are refined on all runs.
 pub const POLISH: usize = 2;
+/// The observed information's smallest eigenvalue over its largest below which the noise
+/// interval is the profile-likelihood one rather than the Wald one.
+pub const FLAT: f64 = 1e-6;
 
 /// How the noise variance is treated.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -75,6 +91,8 @@ pub struct FitOptions {
     pub start_subset: usize,
     /// Seed of the random starts and of the subset.
     pub seed: u64,
+    /// The likelihood maximised. Default [`Likelihood::Profile`].
+    pub likelihood: Likelihood,
 }
 
 impl Default for FitOptions {
@@ -87,6 +105,7 @@ impl Default for FitOptions {
             max_iter: 200,
             start_subset: 250,
             seed: 0,
+            likelihood: Likelihood::Profile,
         }
     }
 }
@@ -98,6 +117,7 @@ pub(crate) struct Problem<'a> {
     pub d: usize,
     pub y: DVector<f64>,
     pub h: DMatrix<f64>,
+    pub likelihood: Likelihood,
 }
 
 /// One evaluation: the factorisation and the gradient of `-ln p(y)`.
@@ -107,9 +127,9 @@ pub(crate) struct Evaluation {
 }
 
 impl Problem<'_> {
-    pub fn new(kernel: Kernel, mean: Mean, x: &[f64], d: usize, y: DVector<f64>) -> Problem<'_> {
+    pub fn new(kernel: Kernel, mean: Mean, likelihood: Likelihood, x: &[f64], d: usize, y: DVector<f64>) -> Problem<'_> {
         let h = mean.basis(x, d);
-        Problem { kernel, x, d, y, h }
+        Problem { kernel, x, d, y, h, likelihood }
     }
 
     /// Factorises at `theta` and, when `with_gradient`, differentiates; `None` where `K` is not
@@ -133,8 +153,18 @@ impl Problem<'_> {
         let a = &f.alpha;
         let mut out = vec![0.0; d + 2];
         let mut w = vec![0.0; n];
+        // the restricted likelihood's gradient is the profile one's with K^-1 replaced by
+        // P = K^-1 - K^-1 H (H^T K^-1 H)^-1 H^T K^-1 (alpha = P y in both; tr(P K) = n - p)
+        let projected;
+        let (base, dof) = match self.likelihood {
+            Likelihood::Profile => (&f.kinv, n as f64),
+            Likelihood::Restricted => {
+                projected = &f.kinv - &f.kinv_h * &f.cov_beta * f.kinv_h.transpose();
+                (&projected, (n - f.h.ncols()) as f64)
+            }
+        };
         for j in 0..n {
-            let kinv_col = f.kinv.column(j);
+            let kinv_col = base.column(j);
             let g_col = g.column(j);
             for i in j + 1..n {
                 w[i] = (kinv_col[i] - a[i] * a[j]) * g_col[i];
@@ -153,17 +183,17 @@ impl Problem<'_> {
         for o in &mut out[..d] {
             *o *= f.sf2;
         }
-        let trace = f.kinv.trace();
+        let trace = base.trace();
         let aa = a.dot(a);
         let ra = (&self.y - &self.h * &f.beta).dot(a);
-        out[d] = 0.5 * (n as f64 - ra - f.sn2 * (trace - aa));
+        out[d] = 0.5 * (dof - ra - f.sn2 * (trace - aa));
         out[d + 1] = 0.5 * f.sn2 * (trace - aa);
         out
     }
 
     /// `-ln p(y)` and its gradient, for the optimiser.
     pub fn objective(&self, theta: &[f64]) -> Option<(f64, Vec<f64>)> {
-        self.evaluate(theta, true).map(|e| (e.factor.nll, e.gradient))
+        self.evaluate(theta, true).map(|e| (e.factor.nll_of(self.likelihood), e.gradient))
     }
 }
 
@@ -212,9 +242,11 @@ impl Gp {
         };
         let ystd = standardise(y, y_mean, y_sd);
         let starts = start_points(x, d, fixed_sn2, opts);
-        let theta = optimise(opts.kernel, opts.mean, x, d, &ystd, &starts, fixed_sn2, opts)
+        let theta = optimise(x, d, &ystd, &starts, fixed_sn2, opts)
             .ok_or_else(|| GpError::new("the likelihood is undefined at every start"))?;
-        Gp::from_data(data_from_theta(x, y, d, opts.kernel, opts.mean, &theta, fixed_sn2.is_none(), y_mean, y_sd))
+        let mut data = data_from_theta(x, y, d, opts.kernel, opts.mean, &theta, fixed_sn2.is_none(), y_mean, y_sd);
+        data.likelihood = opts.likelihood;
+        Gp::from_data(data)
     }
 
     /// The hyperparameters as `theta` (standardised, log scale).
@@ -227,7 +259,7 @@ impl Gp {
 
     /// The likelihood of this model's runs, as a function of `theta`.
     pub(crate) fn problem(&self) -> Problem<'_> {
-        Problem::new(self.data.kernel, self.data.mean, &self.data.x, self.data.dim, self.ystd.clone())
+        Problem::new(self.data.kernel, self.data.mean, self.data.likelihood, &self.data.x, self.data.dim, self.ystd.clone())
     }
 
     /// The observed information: the Hessian of `-ln p(y)` in `theta` over the parameters not
@@ -259,8 +291,11 @@ impl Gp {
 
     /// A Wald interval at `level` (e.g. 0.95) for the noise standard deviation, in units of `y`:
     /// `exp((ln sn2 -/+ z se) / 2)` with `se^2` the `ln sn2` entry of the inverse observed
-    /// information (see the module doc). Costs `2 (d + 2)` likelihood gradients. A fixed noise
-    /// gives a zero-width interval; a noise on its lower bound gives `(0, noise_sd)`.
+    /// information (see the module doc). Costs `2 (d + 2)` likelihood gradients. Where the
+    /// observed information is not positive definite (a direction along which the likelihood is
+    /// flat or curves the wrong way, so the inverse has no meaningful `ln sn2` entry) it is the
+    /// profile-likelihood interval [`Gp::noise_sd_profile_interval`] instead. A fixed noise gives
+    /// a zero-width interval; a noise on its lower bound gives `(0, noise_sd)`.
     pub fn noise_sd_interval(&self, level: f64) -> (f64, f64) {
         let sd = self.data.noise_sd;
         if !self.data.noise_estimated {
@@ -273,18 +308,87 @@ impl Gp {
         let Some(pos) = free.iter().position(|&i| i == noise) else {
             return (0.0, sd);
         };
-        let var = match hess.clone().cholesky() {
-            Some(c) => c.inverse()[(pos, pos)],
-            // not positive definite (a flat direction): the conditional curvature of ln sn2 alone
-            None => 1.0 / hess[(pos, pos)],
+        // a direction whose curvature is below FLAT of the largest is flat for a Wald interval:
+        // the quadratic approximation it rests on does not hold over the interval's width
+        let eig = hess.clone().symmetric_eigen().eigenvalues;
+        let (small, large) = (eig.min(), eig.max());
+        let var = (small > FLAT * large).then(|| hess.clone().cholesky().map(|c| c.inverse()[(pos, pos)])).flatten();
+        let Some(var) = var.filter(|v| v.is_finite() && *v > 0.0) else {
+            return self.noise_sd_profile_interval(level);
         };
-        if var.is_nan() || var <= 0.0 {
-            return (f64::NAN, f64::NAN);
-        }
         let z = normal_quantile(0.5 + 0.5 * level);
         let (t, se) = (self.theta()[noise], var.sqrt());
         let scale = self.data.y_sd;
         (scale * libm::exp(0.5 * (t - z * se)), scale * libm::exp(0.5 * (t + z * se)))
+    }
+
+    /// The profile-likelihood interval at `level` for the noise standard deviation, in units of
+    /// `y`: the noise variances `sn2` whose profile `max_{other} ln p(y | sn2, other)` is within
+    /// `chi2_1(level) / 2` of the maximum (the likelihood-ratio test inverted; Pawitan 2001,
+    /// ch. 3.4). Each end is found by bracketing and bisection on `ln sn2` to `1e-3`, each step
+    /// a BFGS over the other hyperparameters from the last profile point; an end the bound
+    /// `NOISE_VARIANCE_BOUNDS` stops is that bound (`0` below). Costs some 30 optimisations:
+    /// the Wald interval is the cheap one, this is the one that holds along flat directions.
+    pub fn noise_sd_profile_interval(&self, level: f64) -> (f64, f64) {
+        let sd = self.data.noise_sd;
+        if !self.data.noise_estimated {
+            return (sd, sd);
+        }
+        let d = self.dim();
+        let noise = d + 1;
+        let problem = self.problem();
+        let theta = self.theta();
+        let best = self.f.nll_of(self.data.likelihood);
+        let z = normal_quantile(0.5 + 0.5 * level);
+        let crit = 0.5 * z * z;
+        let (lo_bound, hi_bound) = (libm::log(NOISE_VARIANCE_BOUNDS.0), libm::log(NOISE_VARIANCE_BOUNDS.1));
+        // the profile's excess over the maximum less the critical value, and its optimum
+        let excess = |t: f64, start: &[f64]| -> Option<(f64, Vec<f64>)> {
+            let (lower, upper) = bounds(d, Some(libm::exp(t)));
+            let mut t0 = start.to_vec();
+            t0[noise] = t;
+            let m = minimise(|th| problem.objective(th), &t0, &lower, &upper, 200, None)?;
+            Some(((m.f - best).max(0.0) - crit, m.x))
+        };
+        let t_hat = theta[noise];
+        let end = |dir: f64, bound: f64| -> f64 {
+            let mut inside = (t_hat, theta.clone());
+            let mut step = 0.25;
+            // bracket: walk out, doubling, until the profile drops by more than crit
+            let outside = loop {
+                let t = t_hat + dir * step;
+                if dir * (t - bound) >= 0.0 {
+                    match excess(bound, &inside.1) {
+                        Some((e, _)) if e > 0.0 => break bound,
+                        Some(_) => return bound,
+                        None => return f64::NAN,
+                    }
+                }
+                match excess(t, &inside.1) {
+                    Some((e, x)) if e <= 0.0 => inside = (t, x),
+                    Some(_) => break t,
+                    None => return f64::NAN,
+                }
+                step *= 2.0;
+            };
+            let (mut a, mut b) = (inside.0, outside);
+            while (b - a).abs() > 1e-3 {
+                let mid = 0.5 * (a + b);
+                match excess(mid, &inside.1) {
+                    Some((e, x)) if e <= 0.0 => {
+                        a = mid;
+                        inside.1 = x;
+                    }
+                    Some(_) => b = mid,
+                    None => return f64::NAN,
+                }
+            }
+            0.5 * (a + b)
+        };
+        let (lo, hi) = (end(-1.0, lo_bound), end(1.0, hi_bound));
+        let scale = self.data.y_sd;
+        let lo = if lo <= lo_bound { 0.0 } else { scale * libm::exp(0.5 * lo) };
+        (lo, scale * libm::exp(0.5 * hi))
     }
 }
 
@@ -311,6 +415,7 @@ pub(crate) fn data_from_theta(
         signal_sd: y_sd * libm::exp(0.5 * theta[d]),
         noise_sd: y_sd * libm::exp(0.5 * theta[d + 1]),
         noise_estimated,
+        likelihood: Likelihood::Profile,
         y_mean,
         y_sd,
     }
@@ -342,10 +447,7 @@ fn start_points(x: &[f64], d: usize, fixed_sn2: Option<f64>, opts: &FitOptions) 
 }
 
 /// The best optimum over `starts` (subset starts then polishing when there are many runs).
-#[allow(clippy::too_many_arguments)]
 fn optimise(
-    kernel: Kernel,
-    mean: Mean,
     x: &[f64],
     d: usize,
     y: &DVector<f64>,
@@ -354,8 +456,9 @@ fn optimise(
     opts: &FitOptions,
 ) -> Option<Vec<f64>> {
     let n = y.len();
+    let (kernel, mean, likelihood) = (opts.kernel, opts.mean, opts.likelihood);
     let (lower, upper) = bounds(d, fixed_sn2);
-    let full = Problem::new(kernel, mean, x, d, y.clone());
+    let full = Problem::new(kernel, mean, likelihood, x, d, y.clone());
     let run = |problem: &Problem, t0: &[f64]| minimise(|t| problem.objective(t), t0, &lower, &upper, opts.max_iter, None);
     let best_of = |mut found: Vec<(f64, Vec<f64>)>| {
         found.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -368,7 +471,7 @@ fn optimise(
     let subset = seeded_subset(n, opts.start_subset, derive(opts.seed, stream::SUBSET, 0));
     let xs: Vec<f64> = subset.iter().flat_map(|&i| x[i * d..(i + 1) * d].iter().copied()).collect();
     let ys = DVector::from_iterator(subset.len(), subset.iter().map(|&i| y[i]));
-    let small = Problem::new(kernel, mean, &xs, d, ys);
+    let small = Problem::new(kernel, mean, likelihood, &xs, d, ys);
     let found: Vec<_> = starts.iter().filter_map(|t0| run(&small, t0)).map(|m| (m.f, m.x)).collect();
     let polished: Vec<_> = best_of(found)
         .into_iter()
@@ -396,7 +499,18 @@ impl Gp {
     /// The gradient of [`Gp::log_marginal_likelihood`] in
     /// `(ln l_1, .., ln l_d, ln signal_sd^2, ln noise_sd^2)`, analytic (module doc).
     pub fn log_marginal_likelihood_gradient(&self) -> Vec<f64> {
-        let e = self.problem().evaluate(&self.theta(), true).expect("a built model factorises");
+        self.gradient_of(Likelihood::Profile)
+    }
+
+    /// The gradient of [`Gp::log_restricted_likelihood`] in the same parameters, analytic.
+    pub fn log_restricted_likelihood_gradient(&self) -> Vec<f64> {
+        self.gradient_of(Likelihood::Restricted)
+    }
+
+    fn gradient_of(&self, likelihood: Likelihood) -> Vec<f64> {
+        let mut problem = self.problem();
+        problem.likelihood = likelihood;
+        let e = problem.evaluate(&self.theta(), true).expect("a built model factorises");
         e.gradient.iter().map(|g| -g).collect()
     }
 }

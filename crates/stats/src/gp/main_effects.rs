@@ -112,8 +112,7 @@ pub fn main_effects(gp: &Gp, marginals: &[Marginal], opts: &MainEffectOptions) -
     let small_base = base_samples(mr, marginals, derive(opts.seed, stream::DESIGN, 1));
     let small_x = curve_points(&small_base, &grid, d);
     let small = block_means(gp.f.mean_std(kernel, mean, &small_x, d).into_iter(), mr);
-    let mut r = rng(derive(opts.seed, stream::REALISATION, 0));
-    let real = Realisations::draw(&gp.f, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut r);
+    let real = Realisations::draw(&gp.f, kernel, &gp.data.x, d, opts.realisations, opts.features, derive(opts.seed, stream::REALISATION, 0));
     let values = real.at(&gp.f, kernel, mean, &small_x);
     // replicate curves, one per realisation, `d g` points each; the large sample's curve is
     // resampled in each (multiplicities `w` of its base samples) so its Monte Carlo error is in

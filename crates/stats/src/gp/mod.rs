@@ -16,6 +16,7 @@
 //! | `loo.rs` | closed-form leave-one-out, `Q2`, coverage |
 //! | `pathwise.rs` | realisations as functions (random Fourier features + kriging of the residuals) |
 //! | `refit.rs` | parametric-bootstrap refits |
+//! | `select.rs` | the kernel and mean chosen by restricted likelihood, with the LOO log predictive density beside it |
 //! | `sobol.rs` | `S1`, `ST`, variance and noise share with intervals |
 //! | `main_effects.rs` | `E[f | x_i]` curves with bands |
 //! | `reach.rs` | whether and where `f` reaches a target value: its maximum, the share and the region that reach it |
@@ -48,6 +49,7 @@ pub mod predict;
 pub mod random;
 pub mod reach;
 pub mod refit;
+pub mod select;
 pub mod sobol;
 
 pub use fit::{FitOptions, Noise};
@@ -55,7 +57,8 @@ pub use crate::bootstrap::Estimate;
 pub use kernel::Kernel;
 pub use loo::Loo;
 pub use main_effects::{MainEffect, MainEffectOptions, main_effects};
-pub use model::{Gp, GpData, GpError, Hyperparameters, Mean};
+pub use model::{Gp, GpData, GpError, Hyperparameters, Likelihood, Mean};
 pub use predict::{Posterior, Prediction};
-pub use reach::{Reach, ReachOptions, candidates, reach};
+pub use reach::{Reach, ReachOptions, candidates, candidates_in, reach, reach_in};
+pub use select::{Candidate, Selection, select_model};
 pub use sobol::{IntervalRule, Marginal, SobolGp, SobolOptions, sobol};

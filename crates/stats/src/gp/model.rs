@@ -49,6 +49,25 @@ impl Mean {
     }
 }
 
+/// Which likelihood the hyperparameters maximise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Likelihood {
+    /// The marginal likelihood with the mean coefficients profiled out (maximum likelihood).
+    #[default]
+    Profile,
+    /// The restricted likelihood (REML): the likelihood of the residuals' contrasts, equivalently
+    /// the marginal likelihood with the mean coefficients integrated out under a flat prior.
+    /// It does not shrink the variances by the degrees of freedom the mean uses.
+    Restricted,
+}
+
+impl Likelihood {
+    /// Whether this is the default, [`Likelihood::Profile`] (kept out of stored models).
+    pub fn is_profile(&self) -> bool {
+        *self == Likelihood::Profile
+    }
+}
+
 /// Why a surrogate could not be fitted or rebuilt.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct GpError {
@@ -92,6 +111,9 @@ pub struct GpData {
     pub noise_sd: f64,
     /// Whether the noise was estimated (refits re-estimate it) or held fixed.
     pub noise_estimated: bool,
+    /// The likelihood the hyperparameters maximise (refits and the noise interval use it too).
+    #[serde(default, skip_serializing_if = "Likelihood::is_profile")]
+    pub likelihood: Likelihood,
     /// The mean of `y` the outputs were standardised with.
     pub y_mean: f64,
     /// The standard deviation of `y` (`n - 1` denominator) they were standardised with.
@@ -119,6 +141,8 @@ pub(crate) struct Factor {
     pub alpha: DVector<f64>,
     /// `-ln p(y)` with the mean profiled out.
     pub nll: f64,
+    /// `ln |H^T K^-1 H|`.
+    pub log_det_a: f64,
 }
 
 impl Factor {
@@ -150,7 +174,9 @@ impl Factor {
         };
         let kinv_h = solve(&h);
         let a = h.transpose() * &kinv_h;
-        let cov_beta = a.cholesky()?.inverse();
+        let chol_a = a.cholesky()?;
+        let log_det_a: f64 = 2.0 * chol_a.l_dirty().diagonal().iter().map(|v| libm::log(*v)).sum::<f64>();
+        let cov_beta = chol_a.inverse();
         let kinv_y = solve(&DMatrix::from_column_slice(n, 1, y.as_slice()));
         let beta = &cov_beta * (h.transpose() * &kinv_y).column(0);
         let alpha = kinv_y.column(0) - &kinv_h * &beta;
@@ -160,7 +186,22 @@ impl Factor {
         if !nll.is_finite() {
             return None;
         }
-        Some(Factor { inv_ls, sf2, sn2, scaled, h, l, kinv, kinv_h, cov_beta, beta, alpha, nll })
+        Some(Factor { inv_ls, sf2, sn2, scaled, h, l, kinv, kinv_h, cov_beta, beta, alpha, nll, log_det_a })
+    }
+
+    /// `-ln p_R(y) = -ln p(y) + 1/2 ln|H^T K^-1 H| - p/2 ln(2 pi)`: the restricted likelihood, the
+    /// profile likelihood with the mean coefficients integrated out under a flat prior of one
+    /// per unit of the coefficients.
+    pub fn nll_restricted(&self) -> f64 {
+        self.nll + 0.5 * self.log_det_a - 0.5 * self.h.ncols() as f64 * LN_2PI
+    }
+
+    /// The objective of `likelihood`.
+    pub fn nll_of(&self, likelihood: Likelihood) -> f64 {
+        match likelihood {
+            Likelihood::Profile => self.nll,
+            Likelihood::Restricted => self.nll_restricted(),
+        }
     }
 }
 
@@ -258,6 +299,15 @@ impl Gp {
     /// coefficients profiled out).
     pub fn log_marginal_likelihood(&self) -> f64 {
         -self.f.nll - self.n() as f64 * libm::log(self.data.y_sd)
+    }
+
+    /// The restricted log likelihood `ln p_R(y)` (REML) at this model's hyperparameters, in
+    /// standardised units: outputs `y / sd(y)` and inputs on the unit cube, the units in which
+    /// its flat prior on the mean coefficients is one per unit. In units of `y` it is lower by
+    /// `(n - p) ln sd(y)`; the standardised form is what compares mean bases of different sizes
+    /// `p` whatever the units of `y` (see `select`).
+    pub fn log_restricted_likelihood(&self) -> f64 {
+        -self.f.nll_restricted()
     }
 }
 

@@ -35,6 +35,14 @@ pub struct Posterior {
 }
 
 impl Factor {
+    /// `L^-1 ks^T` (`n x m`) for cross-covariances `ks` (`m x n`): `ks K^-1 ks^T` is its Gram
+    /// matrix, by one triangular solve rather than a product with an explicit `K^-1`.
+    pub(crate) fn whiten(&self, ks: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut v = ks.transpose();
+        self.l.solve_lower_triangular_mut(&mut v);
+        v
+    }
+
     /// `sf2 C(X*, X)` at the scaled points `xs` (`m x n`).
     pub(crate) fn cross(&self, kernel: super::Kernel, xs: &Scaled) -> DMatrix<f64> {
         cross_correlation(kernel, xs, &self.scaled) * self.sf2
@@ -69,11 +77,12 @@ impl Gp {
             let ks = f.cross(self.data.kernel, &Scaled::new(rows, &f.inv_ls));
             let hs = self.data.mean.basis(rows, d);
             let m = &hs * &f.beta + &ks * &f.alpha;
-            let q = &ks * &f.kinv;
+            // ks K^-1 ks^T by the factor: |L^-1 ks_i^T|^2, no inverse formed
+            let v = f.whiten(&ks);
             let u = hs - &ks * &f.kinv_h;
             let uc = &u * &f.cov_beta;
             for i in 0..ks.nrows() {
-                let explained = q.row(i).dot(&ks.row(i));
+                let explained = v.column(i).norm_squared();
                 let var = f.sf2 - explained + uc.row(i).dot(&u.row(i));
                 mean.push(ym + ys * m[i]);
                 sd.push(ys * var.max(0.0).sqrt());
@@ -104,7 +113,8 @@ impl Gp {
         let m = &hs * &f.beta + &ks * &f.alpha;
         let u = hs - &ks * &f.kinv_h;
         let mut cov = cross_correlation(self.data.kernel, &xs, &xs) * f.sf2;
-        cov -= &ks * &f.kinv * ks.transpose();
+        let v = f.whiten(&ks);
+        cov -= v.transpose() * &v;
         cov += &u * &f.cov_beta * u.transpose();
         cov = (&cov + cov.transpose()) * (0.5 * ys * ys);
         Posterior { mean: m.iter().map(|v| ym + ys * v).collect(), cov: cov.transpose().as_slice().to_vec() }

@@ -4,11 +4,15 @@
 //!
 //! Candidates are drawn from the inputs' laws (so a share of candidates is a share of the input
 //! distribution; for uniform inputs, of the box's volume). On them:
-//! - the **largest value**: the posterior mean's maximum over the candidates, refined by a
-//!   compass search on the mean, with the interval of the maximum over posterior realisations
-//!   (each realisation's own maximum over the candidates). The realisations' maxima carry the
-//!   surrogate's uncertainty where it is largest, which a pointwise interval at the mean's
-//!   argmax would not: the argmax of a noisy fit is where the fit is most likely too high.
+//! - the **largest value** `max`: the posterior law of the latent function's maximum over the
+//!   candidates (and the refined best point), from each posterior realisation's own maximum:
+//!   their median, with their quantiles as its interval, so the point and its interval are of
+//!   one quantity. The realisations' maxima carry the surrogate's uncertainty where it is
+//!   largest, which a pointwise interval at the mean's argmax would not. Beside it, `mean_max`
+//!   is the posterior mean's maximum, found on the candidates and refined by a compass search on
+//!   the mean, at `best_x`: the maximum of the best guess, which is lower than the maximum's
+//!   median wherever the surrogate is uncertain (a maximum of a random function exceeds the
+//!   function's mean at any fixed point), so it does not belong with that interval.
 //! - `p_somewhere`: the share of realisations whose maximum reaches the target, the posterior
 //!   probability (given the fitted hyperparameters) that some candidate reaches it;
 //! - `share`: the share of the inputs' law where the latent function reaches the target: its
@@ -18,6 +22,11 @@
 //! - `region`: each input's range over the candidates and the refined best point where the
 //!   posterior mean reaches the target (where a point's posterior median does), the settings it
 //!   takes; `None` exactly when the largest value falls short of the target.
+//!
+//! The candidates are the inputs' laws restricted to a box ([`reach_in`]; [`reach`] takes the
+//! unit cube): a caller whose unit cube is not the planned ranges (the runs' observed minimum
+//! and maximum, say) passes the planned ranges in unit-cube coordinates, so nothing is reported
+//! at a setting outside them. The compass search stays in the box too.
 //!
 //! A candidate set is finite, so a realisation's maximum is a slight underestimate of its
 //! supremum; with thousands of candidates over a few inputs and length scales of a fraction of
@@ -57,8 +66,10 @@ pub struct Reach {
     pub target: f64,
     /// Unit-cube point of the largest posterior mean found.
     pub best_x: Vec<f64>,
-    /// The largest value of the latent function: the posterior mean at `best_x`, with the
-    /// interval of the realisations' maxima.
+    /// The largest posterior mean found: the posterior mean at `best_x`.
+    pub mean_max: f64,
+    /// The largest value of the latent function: the median of the realisations' maxima, with
+    /// their quantiles as its interval.
     pub max: Estimate,
     /// Share of realisations whose maximum reaches the target.
     pub p_somewhere: f64,
@@ -76,25 +87,53 @@ const SMALLEST_STEP: f64 = 1e-4;
 /// The candidate points of [`reach`], row-major in the unit cube: `opts.candidates` draws from
 /// the inputs' laws, a function of `opts.seed` alone.
 pub fn candidates(marginals: &[Marginal], opts: &ReachOptions) -> Vec<f64> {
-    let mut r = rng(derive(opts.seed, stream::DESIGN, 0));
-    (0..opts.candidates).flat_map(|_| marginals.iter().map(|f| f(uniform_open(&mut r))).collect::<Vec<_>>()).collect()
+    candidates_in(marginals, &vec![(0.0, 1.0); marginals.len()], opts)
 }
 
-/// Each target's reach (module doc), in units of `y`; one candidate set and one set of
-/// realisations serve all targets.
+/// The candidate points of [`reach_in`]: `opts.candidates` draws from the inputs' laws
+/// restricted to the box `bounds` (per input `(lo, hi)` in unit-cube coordinates), by rejection.
+/// Panics when a million draws in a row fall outside (a box the laws give no weight to).
+pub fn candidates_in(marginals: &[Marginal], bounds: &[(f64, f64)], opts: &ReachOptions) -> Vec<f64> {
+    assert_eq!(bounds.len(), marginals.len(), "one bound per input");
+    let mut r = rng(derive(opts.seed, stream::DESIGN, 0));
+    let mut out = Vec::with_capacity(opts.candidates * marginals.len());
+    let mut point = vec![0.0; marginals.len()];
+    let mut misses = 0;
+    while out.len() < opts.candidates * marginals.len() {
+        for (p, f) in point.iter_mut().zip(marginals) {
+            *p = f(uniform_open(&mut r));
+        }
+        if point.iter().zip(bounds).all(|(p, (lo, hi))| lo <= p && p <= hi) {
+            out.extend_from_slice(&point);
+            misses = 0;
+        } else {
+            misses += 1;
+            assert!(misses < 1_000_000, "the inputs' laws give the box {bounds:?} no weight");
+        }
+    }
+    out
+}
+
+/// Each target's reach (module doc), in units of `y`, over the unit cube; one candidate set and
+/// one set of realisations serve all targets.
 pub fn reach(gp: &Gp, marginals: &[Marginal], targets: &[f64], opts: &ReachOptions) -> Vec<Reach> {
+    reach_in(gp, marginals, &vec![(0.0, 1.0); marginals.len()], targets, opts)
+}
+
+/// Each target's reach (module doc) over the box `bounds` (per input `(lo, hi)` in unit-cube
+/// coordinates, e.g. the planned ranges), in units of `y`.
+pub fn reach_in(gp: &Gp, marginals: &[Marginal], bounds: &[(f64, f64)], targets: &[f64], opts: &ReachOptions) -> Vec<Reach> {
     let d = gp.dim();
     assert_eq!(marginals.len(), d, "one marginal per input");
     assert!(opts.candidates > 0 && opts.realisations > 0, "reach needs candidates and realisations");
-    let x = candidates(marginals, opts);
+    let x = candidates_in(marginals, bounds, opts);
     let mean = gp.predict_mean(&x);
     let first = (0..mean.len()).max_by(|&a, &b| mean[a].total_cmp(&mean[b])).expect("candidates");
-    let (best_x, best) = climb(gp, x[first * d..(first + 1) * d].to_vec(), mean[first]);
+    let (best_x, best) = climb(gp, x[first * d..(first + 1) * d].to_vec(), mean[first], bounds);
 
     let (kernel, basis) = (gp.data.kernel, gp.data.mean);
     let (ym, ys) = (gp.data.y_mean, gp.data.y_sd);
-    let mut r = rng(derive(opts.seed, stream::REALISATION, 0));
-    let real = Realisations::draw(&gp.f, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut r);
+    let real = Realisations::draw(&gp.f, kernel, &gp.data.x, d, opts.realisations, opts.features, derive(opts.seed, stream::REALISATION, 0));
     // the refined best point is a candidate of the maxima too, so the mean's maximum and the
     // realisations' are taken over the same points
     let mut points = x.clone();
@@ -110,7 +149,8 @@ pub fn reach(gp: &Gp, marginals: &[Marginal], targets: &[f64], opts: &ReachOptio
     let resamples: Vec<Vec<usize>> = (0..opts.realisations).map(|_| (0..m).map(|_| below(&mut r, m as u64) as usize).collect()).collect();
     let sd = gp.predict(&x).sd;
     let ci = percentile_interval(&mut maxima.clone(), opts.level);
-    let max = Estimate { value: best, lo: ci.lo, hi: ci.hi };
+    let median = crate::describe::quantiles(&maxima, &[0.5])[0];
+    let max = Estimate { value: median, lo: ci.lo, hi: ci.hi };
     targets
         .iter()
         .map(|&target| {
@@ -137,13 +177,13 @@ pub fn reach(gp: &Gp, marginals: &[Marginal], targets: &[f64], opts: &ReachOptio
                     })
                     .collect()
             });
-            Reach { target, best_x: best_x.clone(), max, p_somewhere, share, region }
+            Reach { target, best_x: best_x.clone(), mean_max: best, max, p_somewhere, share, region }
         })
         .collect()
 }
 
-/// Compass search for a larger posterior mean from `x` (value `value`), inside the unit cube.
-fn climb(gp: &Gp, mut x: Vec<f64>, mut value: f64) -> (Vec<f64>, f64) {
+/// Compass search for a larger posterior mean from `x` (value `value`), inside `bounds`.
+fn climb(gp: &Gp, mut x: Vec<f64>, mut value: f64, bounds: &[(f64, f64)]) -> (Vec<f64>, f64) {
     let d = x.len();
     let mut step = 0.1;
     while step >= SMALLEST_STEP {
@@ -151,7 +191,8 @@ fn climb(gp: &Gp, mut x: Vec<f64>, mut value: f64) -> (Vec<f64>, f64) {
             .flat_map(|k| {
                 let mut p = x.clone();
                 let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
-                p[k / 2] = (p[k / 2] + sign * step).clamp(0.0, 1.0);
+                let (lo, hi) = bounds[k / 2];
+                p[k / 2] = (p[k / 2] + sign * step).clamp(lo, hi);
                 p
             })
             .collect();

@@ -50,7 +50,7 @@ impl Gp {
             .filter_map(|b| {
                 fill_normal(&mut rng(derive(seed, stream::REFIT, b as u64)), &mut z);
                 let y = &mean + &self.f.l * DVector::from_column_slice(&z);
-                let problem = Problem::new(self.data.kernel, self.data.mean, &self.data.x, d, y);
+                let problem = Problem::new(self.data.kernel, self.data.mean, self.data.likelihood, &self.data.x, d, y);
                 minimise(|t| problem.objective(t), &theta, &lower, &upper, max_iter, h0.clone()).map(|m| m.x)
             })
             .collect()

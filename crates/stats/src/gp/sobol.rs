@@ -15,7 +15,11 @@
 //! **Intervals** come from replicates that combine three uncertainties:
 //! 1. the latent function given the hyperparameters: posterior realisations `f_r` (Le Gratiet,
 //!    Cannamela & Iooss 2014; R's `sensitivity::sobolGP`), drawn by pathwise conditioning
-//!    (`pathwise`) so that each is a function that can be evaluated on a whole design;
+//!    (`pathwise`) so that each is a function that can be evaluated on a whole design; the
+//!    realisations of one refit share one set of random Fourier frequencies, so the features'
+//!    error is common to a refit's realisations and averages over the refits' sets (own
+//!    frequencies per realisation, as main effects and reach draw them, would cost
+//!    `m F` sines and cosines for each of the 1200 realisations);
 //! 2. the hyperparameters: the realisations are drawn under each of `refits` parametric-bootstrap
 //!    refits (`refit`), each conditioned on the original runs;
 //! 3. the Monte Carlo error of the point values: each replicate uses a bootstrap resample of the
@@ -222,7 +226,7 @@ pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
         let x = pick_freeze_design(ns, marginals, derive(opts.seed, stream::DESIGN, b + 1));
         let base = pick_freeze(&gp.f.mean_std(kernel, mean, &x, d), ns, d, None);
         let mut r = rng(derive(opts.seed, stream::REALISATION, b));
-        let real = Realisations::draw(set, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut r);
+        let real = Realisations::draw_shared(set, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut r);
         let values = real.at(set, kernel, mean, &x);
         let mut boot = rng(derive(opts.seed, stream::RESAMPLE, b));
         for col in values.column_iter() {
