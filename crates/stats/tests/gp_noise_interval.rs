@@ -1,32 +1,82 @@
-//! Coverage of the Wald interval for the noise sd.
+//! Coverage of the noise sd's interval over seeded repeats, from both sides, on a smooth
+//! response (a plane) and a rough one (noisy Ishigami).
+//!
+//! The band: with `R = 200` independent data sets and a true coverage of 0.95 the count of
+//! intervals holding the truth is Binomial(200, 0.95), mean 190, sd 3.1; its two-sided 99.9 %
+//! band is 179-198 (P(count < 179) = 0.00048, P(count > 198) = 0.00040). An interval whose
+//! half-width is twice the right one covers 0.99991 and lands in the band with probability
+//! 0.00015 (it gives 199-200); one half as wide covers 0.67 and never does. The width is checked
+//! on its own too: the mean width against `2 z` times the empirical sd of the noise sd estimate
+//! over the repeats, within 15 % (the empirical sd of 200 repeats is itself within ~5 %).
 
 #[path = "gp_common/mod.rs"]
 mod common;
 
-use uq_stats::gp::Gp;
+use uq_stats::gp::{FitOptions, Gp, Kernel};
+
+const R: u64 = 200;
+const BAND: (usize, usize) = (179, 198);
+
+struct Coverage {
+    covered: usize,
+    mean_width: f64,
+    sd_of_estimate: f64,
+    mean_estimate: f64,
+}
+
+fn coverage(n: usize, d: usize, sd: f64, repeats: u64, opts: FitOptions, seed: u64, f: impl Fn(&[f64]) -> f64) -> Coverage {
+    let (mut covered, mut widths, mut est) = (0, 0.0, vec![]);
+    for s in 0..repeats {
+        let x = common::latin_hypercube(n, d, seed + 2 * s);
+        let z = common::normals(n, seed + 2 * s + 1);
+        let y: Vec<f64> = x.chunks(d).zip(&z).map(|(r, e)| f(r) + sd * e).collect();
+        let gp = Gp::fit(&x, &y, d, &FitOptions { seed: s, ..opts }).unwrap();
+        let (lo, hi) = gp.noise_sd_interval(0.95);
+        assert!(lo < gp.noise_sd() && gp.noise_sd() < hi, "({lo}, {hi}) around {}", gp.noise_sd());
+        widths += hi - lo;
+        covered += usize::from(lo <= sd && sd <= hi);
+        est.push(gp.noise_sd());
+    }
+    let r = repeats as f64;
+    let mean = est.iter().sum::<f64>() / r;
+    let var = est.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (r - 1.0);
+    Coverage { covered, mean_width: widths / r, sd_of_estimate: var.sqrt(), mean_estimate: mean }
+}
+
+fn check(name: &str, c: &Coverage, sd: f64) {
+    let expected = 2.0 * 1.959_964 * c.sd_of_estimate;
+    eprintln!(
+        "{name}: covered {}/{R}; mean width {:.4} vs 2 z sd(estimate) {expected:.4} (ratio {:.3}); mean estimate {:.4} (truth {sd})",
+        c.covered,
+        c.mean_width,
+        c.mean_width / expected,
+        c.mean_estimate
+    );
+    assert!((BAND.0..=BAND.1).contains(&c.covered), "{name}: covered {}/{R}, band {BAND:?}", c.covered);
+    assert!((c.mean_width / expected - 1.0).abs() < 0.15, "{name}: width ratio {}", c.mean_width / expected);
+}
 
 #[test]
-fn wald_interval_for_the_noise_sd_covers_at_about_95_percent() {
-    // 60 seeded data sets of 100 runs of a smooth two-input function with noise sd 0.3. If the
-    // true coverage is 0.95 the count is Binomial(60, 0.95): mean 57, sd 1.7, and
-    // P(count < 52) = 0.004; an interval that ignored the other hyperparameters' uncertainty or
-    // used the wrong curvature (a factor 2 in the variance) covers ~83 % or ~99.9 %
-    let (n, d, sd) = (100, 2, 0.3);
-    let mut covered = 0;
-    let mut widths = 0.0;
-    for s in 0..60u64 {
-        let x = common::latin_hypercube(n, d, 300 + s);
-        let z = common::normals(n, 400 + s);
-        let y: Vec<f64> =
-            x.chunks(d).zip(&z).map(|(r, e)| (3.0 * r[0]).sin() + r[0] * r[1] + sd * e).collect();
-        let gp = Gp::fit(&x, &y, d, &Default::default()).unwrap();
-        let (lo, hi) = gp.noise_sd_interval(0.95);
-        assert!(lo < gp.noise_sd() && gp.noise_sd() < hi);
-        widths += hi - lo;
-        if lo <= sd && sd <= hi {
-            covered += 1;
-        }
-    }
-    eprintln!("Wald 95 % interval for the noise sd covered {covered}/60; mean width {:.3}", widths / 60.0);
-    assert!((52..=60).contains(&covered), "covered {covered}/60");
+fn noise_interval_covers_on_a_plane() {
+    // smooth: a plane in three inputs, 100 runs, noise sd 0.3 against a signal sd of ~1
+    let sd = 0.3;
+    let c = coverage(100, 3, sd, R, FitOptions::default(), 10_000, |r| 1.0 + 2.0 * r[0] - r[1] + 0.5 * r[2]);
+    check("plane, 100 runs", &c, sd);
+}
+
+#[test]
+fn noise_interval_covers_on_noisy_ishigami() {
+    // rough: Ishigami (sd 3.7) with noise sd 0.7 at 300 runs, the squared exponential kernel
+    // (the one the evidence chooses there, gp_select.rs)
+    let sd = 0.7;
+    let opts = FitOptions { kernel: Kernel::SquaredExponential, ..FitOptions::default() };
+    let c = coverage(300, 3, sd, R, opts, 20_000, common::ishigami);
+    check("Ishigami, 300 runs, squared exponential", &c, sd);
+}
+
+#[test]
+fn noise_interval_on_noisy_ishigami_with_matern() {
+    let sd = 0.7;
+    let c = coverage(300, 3, sd, R, FitOptions::default(), 20_000, common::ishigami);
+    check("Ishigami, 300 runs, Matern 5/2", &c, sd);
 }

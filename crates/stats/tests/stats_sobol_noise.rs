@@ -14,7 +14,12 @@ const NOISE_SD: f64 = 0.5;
 const N: usize = 1024;
 const REPEATS: u64 = 20;
 
-/// `35 + x1 + 2 x2 + 3 x3` on `U(0, 1)^3` plus a noise of its own for every row.
+/// `35 + x1 + 2 x2 + 3 x3` on `U(-1, 1)^3` (the design's unit cube mapped) plus a noise of
+/// its own for every row.
+fn model(u: &[f64], e: f64) -> f64 {
+    OFFSET + COEF.iter().zip(u).map(|(c, u)| c * (2.0 * u - 1.0)).sum::<f64>() + NOISE_SD * e
+}
+
 fn outputs(seed: u64) -> SaltelliOutputs {
     let design = saltelli(N, 3, seed).unwrap();
     let rows: Vec<&[f64]> = design.points.rows().collect();
@@ -22,22 +27,24 @@ fn outputs(seed: u64) -> SaltelliOutputs {
     let y: Vec<f64> = rows
         .iter()
         .zip(&z)
-        .map(|(u, e)| OFFSET + COEF.iter().zip(u.iter()).map(|(c, x)| c * x).sum::<f64>() + NOISE_SD * e)
+        .map(|(u, e)| model(u, *e))
         .collect();
     SaltelliOutputs::from_rows(&design.labels, &y, 3)
 }
 
-/// The noisy output's indices: `V_i = c_i^2 / 12`; an additive model has `V_Ti = V_i`.
+/// The noisy output's indices: `V_i = c_i^2 / 3`; an additive model has `V_Ti = V_i`.
 fn exact() -> ([f64; 3], [f64; 3]) {
-    let vi = COEF.map(|c| c * c / 12.0);
+    let vi = COEF.map(|c| c * c / 3.0);
     let total = vi.iter().sum::<f64>() + NOISE_SD * NOISE_SD;
     (vi.map(|v| v / total), vi.map(|v| (v + NOISE_SD * NOISE_SD) / total))
 }
 
-// Tolerance 0.05: the centred S1's error is dominated by the noise term
-// `(f_B - f0)(e_ABi - e_A)`, of sd `sqrt(2 sigma^2 / (N V))` = 0.019 here (the scrambled Sobol
-// base makes the model's own part much smaller), so 0.05 is 2.6 sd and at least 19 of 20 repeats
-// hold for a correct estimator; the uncentred form has sd ~0.6 (the offset 35 times that term).
+// Tolerance 0.05: with `V = V_g + sigma^2 = 4.92`, the centred S1's error has sd
+// `sqrt((2 sigma^2 V_Ti + 2 sigma^2 V + 2 sigma^4) / N) / V`, the noise's share of the products
+// `(f_B - f0)(f_ABi - f_A)` (the scrambled Sobol base makes the model's own part much smaller):
+// 0.011 for x1 up to 0.015 for x3. 0.05 is 3.3 sd or more, so at least 19 of 20 repeats hold for
+// a correct estimator. The uncentred form adds `f0 mean_j(f_ABi - f_A) / V`, sd
+// `f0 sqrt(2 (V_Ti + sigma^2) / N) / V` = 0.24 (x1) to 0.57 (x3): it is within 0.05 in few.
 #[test]
 fn centred_s1_and_jansen_st_estimate_the_noisy_outputs_indices() {
     let (s1, st) = exact();
@@ -59,7 +66,7 @@ fn centred_s1_and_jansen_st_estimate_the_noisy_outputs_indices() {
             .points
             .rows()
             .zip(&z)
-            .map(|(u, e)| OFFSET + COEF.iter().zip(u.iter()).map(|(c, x)| c * x).sum::<f64>() + NOISE_SD * e)
+            .map(|(u, e)| model(u, *e))
             .collect();
         let (mut fa, mut fb, mut fab) = (vec![0.0; N], vec![0.0; N], vec![[0.0; 3]; N]);
         for (l, v) in design.labels.iter().zip(&y) {
@@ -84,8 +91,8 @@ fn centred_s1_and_jansen_st_estimate_the_noisy_outputs_indices() {
 }
 
 // Each replicate centres on its own pooled mean, so the intervals are those of the centred
-// estimator: their half-width is ~2 sd (~0.04 for S1), where intervals of the uncentred one would
-// be ~1.2 wide. Coverage of the exact index in at least 16 of 20 repeats: P(Binomial(20, 0.95) <
+// estimator: their half-width is ~2 sd (~0.03 for S1), where intervals of the uncentred one would
+// be 1-2 wide. Coverage of the exact index in at least 16 of 20 repeats: P(Binomial(20, 0.95) <
 // 16) = 0.003.
 #[test]
 fn bootstrap_intervals_follow_the_centred_estimator() {

@@ -1,29 +1,38 @@
 //! The kernel and the mean chosen by evidence: each of {Matérn 5/2, squared exponential} x
-//! {constant, linear} is fitted by restricted likelihood (REML) and the one with the largest
-//! maximised restricted likelihood wins; every candidate's leave-one-point-out log predictive
-//! density (LOO-LPD) is reported beside it as a check that needs no prior.
+//! {constant, linear} is fitted by restricted likelihood (REML). Under each mean basis the
+//! kernel with the larger maximised restricted likelihood wins; between the two bases' winners,
+//! the one with the larger leave-one-point-out log predictive density (LOO-LPD) wins. Every
+//! candidate's REML and LOO-LPD are reported.
 //!
-//! **Why REML and not the profile likelihood.** The profile likelihood `p(y | theta, beta_hat)`
-//! plugs in the GLS coefficients, which fit the data better the more of them there are, so it
-//! favours the larger mean basis whatever the truth (a linear mean on data without a trend gains
-//! about `d/2` log units from fitting noise). The restricted likelihood
+//! **Why REML for the kernel.** The restricted likelihood
 //!
 //! `ln p_R(y | theta) = -1/2 y^T P y - 1/2 ln|K| - 1/2 ln|H^T K^-1 H| - (n - p)/2 ln(2 pi)`,
 //! `P = K^-1 - K^-1 H (H^T K^-1 H)^-1 H^T K^-1`,
 //!
-//! is the marginal likelihood with the coefficients integrated out under a flat prior, so the
-//! `ln|H^T K^-1 H|` term charges each coefficient its Occam factor (Rasmussen & Williams 2006,
-//! eq. 2.45; Harville 1974). The flat prior is improper, so the comparison across mean bases
-//! depends on its scale: one per unit of coefficient, in standardised units (`y / sd(y)`, inputs
-//! on the unit cube), which makes the choice independent of the units of `y` and of the planned
-//! ranges. Kernels under the same mean compare without that caveat. The LOO-LPD,
-//! `sum_i ln N(y_i; mu_-i, s_-i^2)` with the closed-form leave-one-point-out predictions of
-//! `loo` (GLS mean re-estimated without the point), has no such scale, and is reported so a
-//! reader can see whether the two agree.
+//! is the likelihood of the contrasts of `y` that the mean basis `H` does not see (Harville 1974;
+//! Rasmussen & Williams 2006, eq. 2.45, as the flat-prior limit), so two kernels under one basis
+//! are compared on the same data: a log Bayes factor between their maximised evidences. It does
+//! not shrink the variances by the degrees of freedom the mean uses, as the profile likelihood
+//! does, which matters for the noise.
 //!
-//! **The margin** is the winner's `ln p_R` minus the runner-up's: a log Bayes factor between the
-//! two maximised evidences (Kass & Raftery 1995, halved from their `2 ln` scale: below 1 barely
-//! worth a mention, 1-3 positive, 3-5 strong, above 5 very strong).
+//! **Why not REML, nor the profile likelihood, for the mean.** The profile likelihood plugs in
+//! the GLS coefficients, and the constant mean is the linear one with zero slopes, so it can only
+//! gain from the larger basis. REML across bases compares likelihoods of different contrasts:
+//! as a Bayes factor it integrates the coefficients under a flat, improper prior whose scale (one
+//! per unit of coefficient) is arbitrary, and where the process itself can produce a trend the
+//! slopes are poorly determined, their `ln|H^T K^-1 H|` small, and the "Occam factor" a reward.
+//! Measured (`crates/stats/tests/gp_select.rs`): on draws of a constant-mean Matérn process
+//! without a trend, both the profile likelihood and REML (in standardised units) prefer the
+//! linear mean in 10 of 10 seeds. The LOO-LPD, `sum_i ln N(y_i; mu_-i, s_-i^2)` with the
+//! closed-form leave-one-point-out predictions of `loo` (the GLS mean re-estimated without the
+//! point), has no prior to scale and charges the slopes through their estimation variance in the
+//! held-out predictions (Rasmussen & Williams 2006, section 5.4.2).
+//!
+//! **The margins** are in log units: `kernel_margin` the winner's `ln p_R` minus the other
+//! kernel's under the same mean (Kass & Raftery 1995, halved from their `2 ln` scale: below 1
+//! barely worth a mention, 1-3 positive, 3-5 strong, above 5 very strong), `mean_margin` the
+//! winner's LOO-LPD minus the other basis's best (a difference of summed log densities; an
+//! expected log predictive density difference below ~1-2 is within its own noise).
 //!
 //! No overall scale is profiled out analytically (as DiceKriging does with
 //! `sigma^2 = y^T P y / (n - p)` under REML, which needs `K = sigma^2 R` with a fixed nugget
@@ -59,8 +68,12 @@ pub struct Selection {
     /// Every candidate, in the order Matérn 5/2 constant, Matérn 5/2 linear, squared exponential
     /// constant, squared exponential linear; those that could not be fitted are left out.
     pub candidates: Vec<Candidate>,
-    /// The winner's `log_reml` minus the runner-up's (infinite with one candidate).
-    pub margin: f64,
+    /// The winner's `log_reml` minus that of the other kernel under the same mean, in log units
+    /// (infinite when the other did not fit).
+    pub kernel_margin: f64,
+    /// The winner's `loo_lpd` minus that of the other mean basis's best kernel, in log units
+    /// (infinite when the other basis did not fit).
+    pub mean_margin: f64,
 }
 
 impl Selection {
@@ -116,13 +129,24 @@ pub fn select_model(x: &[f64], y: &[f64], d: usize, opts: &FitOptions) -> Result
     if fits.is_empty() {
         return Err(last_error.unwrap_or_else(|| GpError::new("no candidate")));
     }
-    let mut order: Vec<usize> = (0..fits.len()).collect();
-    order.sort_by(|&a, &b| fits[b].1.log_reml.total_cmp(&fits[a].1.log_reml));
-    let margin = match order.get(1) {
-        Some(&r) => fits[order[0]].1.log_reml - fits[r].1.log_reml,
-        None => f64::INFINITY,
+    // per mean basis, the kernel with the larger REML; `None` when neither kernel fitted
+    let best_kernel = |mean: Mean| -> Option<(usize, f64)> {
+        let mut idx: Vec<usize> = (0..fits.len()).filter(|&i| fits[i].1.mean == mean).collect();
+        idx.sort_by(|&a, &b| fits[b].1.log_reml.total_cmp(&fits[a].1.log_reml));
+        let first = *idx.first()?;
+        let margin = idx.get(1).map_or(f64::INFINITY, |&r| fits[first].1.log_reml - fits[r].1.log_reml);
+        Some((first, margin))
+    };
+    let per_mean: Vec<(usize, f64)> = [Mean::Constant, Mean::Linear].into_iter().filter_map(best_kernel).collect();
+    let (winner, kernel_margin, mean_margin) = match per_mean.as_slice() {
+        [(a, ma), (b, mb)] => {
+            let (la, lb) = (fits[*a].1.loo_lpd, fits[*b].1.loo_lpd);
+            if la >= lb { (*a, *ma, la - lb) } else { (*b, *mb, lb - la) }
+        }
+        [(a, ma)] => (*a, *ma, f64::INFINITY),
+        _ => unreachable!("at least one candidate fitted"),
     };
     let candidates = fits.iter().map(|(_, c)| c.clone()).collect();
-    let chosen = fits.swap_remove(order[0]).0;
-    Ok(Selection { chosen, candidates, margin })
+    let chosen = fits.swap_remove(winner).0;
+    Ok(Selection { chosen, candidates, kernel_margin, mean_margin })
 }
