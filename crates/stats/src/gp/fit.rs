@@ -10,10 +10,11 @@
 //!
 //! so one evaluation costs a Cholesky factorisation, one inverse and `O(n^2 d)` more.
 //!
-//! With [`Likelihood::Restricted`] the objective is `-ln p_R(y) = -ln p(y) + 1/2 ln|H^T K^-1 H|
-//! - p/2 ln(2 pi)` (`select` says why) and its gradient is the same with `K^-1` replaced by
-//! `P = K^-1 - K^-1 H (H^T K^-1 H)^-1 H^T K^-1` and `n` by `n - p` (`d ln|H^T K^-1 H| =
-//! -tr((H^T K^-1 H)^-1 H^T K^-1 dK K^-1 H)`, which is what turns `K^-1` into `P`; `tr(P K) = n - p`).
+//! With [`Likelihood::Restricted`] the objective is
+//! `-ln p_R(y) = -ln p(y) + 1/2 ln|H^T K^-1 H| - p/2 ln(2 pi)` (`select` says why) and its
+//! gradient is the same with `K^-1` replaced by `P = K^-1 - K^-1 H (H^T K^-1 H)^-1 H^T K^-1` and
+//! `n` by `n - p`: `d ln|H^T K^-1 H| = -tr((H^T K^-1 H)^-1 H^T K^-1 dK K^-1 H)` is what turns
+//! `K^-1` into `P`, and `tr(P K) = n - p`.
 //!
 //! Bounds on the unit cube and standardised `y`: `l in [0.1, 100]`, `sf2 in [1e-6, 1e6]`,
 //! `sn2 in [1e-8, 2]` (the noise at least `1e-8` of the output variance). The lower length

@@ -153,3 +153,34 @@ impl Gp {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{FitOptions, Gp};
+    use super::Scaled;
+
+    // The triangular solves against the explicit inverse they replaced: the same variances and
+    // covariances to 1e-10 relative on a well-conditioned fit (noise ~0.1 of the signal), where
+    // rounding differences are ~1e-13; a wrong transpose or factor is off by O(1).
+    #[test]
+    fn solves_agree_with_the_explicit_inverse() {
+        let (n, d) = (40, 2);
+        let x: Vec<f64> = crate::design::latin_hypercube(n, d, 3).rows().flatten().copied().collect();
+        let y: Vec<f64> = x.chunks(d).enumerate().map(|(i, r)| (4.0 * r[0]).sin() + r[1] + 0.1 * ((i * 7919) % 13) as f64 / 13.0).collect();
+        let gp = Gp::fit(&x, &y, d, &FitOptions::default()).unwrap();
+        let pts = [0.1, 0.2, 0.5, 0.5, 0.93, 0.04, 1.1, -0.05];
+        let f = &gp.f;
+        let ks = f.cross(gp.data.kernel, &Scaled::new(&pts, &f.inv_ls));
+        let explicit = &ks * &f.kinv * ks.transpose();
+        let v = f.whiten(&ks);
+        let solved = v.transpose() * &v;
+        for (a, b) in explicit.iter().zip(solved.iter()) {
+            assert!((a - b).abs() <= 1e-10 * a.abs().max(f.sf2), "{a} vs {b}");
+        }
+        let post = gp.posterior(&pts);
+        let p = gp.predict(&pts);
+        for i in 0..4 {
+            assert!((post.cov[i * 4 + i].sqrt() - p.sd[i]).abs() <= 1e-10 * p.sd[i].max(1e-3));
+        }
+    }
+}
