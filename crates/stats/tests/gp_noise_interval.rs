@@ -65,14 +65,14 @@ fn noise_interval_covers_on_a_plane() {
 }
 
 // Rough: Ishigami (sd 3.7) with noise sd 0.7 at 300 runs, the squared exponential kernel (the
-// one the evidence chooses there, gp_select.rs). It does not cover at its stated rate: the noise
-// sd estimate varies over designs by ~1.5 times what the likelihood's curvature says (the part
-// of Ishigami 300 runs do not resolve, which the fit splits between signal and noise differently
-// for every design, is not in the curvature), and is biased high by ~6 %. A likelihood-based
-// interval cannot see a misfit; the test stays as the statement of the target, ignored so CI
-// passes, with the measurement in its reason (the band is not loosened).
+// one the evidence chooses there, gp_select.rs). Measured over the 200 repeats: 175 covered,
+// below the band; the width is right (0.92 of 2 z sd(estimate)), the centre is not: the estimate
+// is 4.3 % high on average (0.65 of its sd), which alone takes a correct-width interval's
+// coverage to ~0.90. The part of Ishigami 300 runs do not resolve is read as noise, and a
+// likelihood-based interval cannot see a misfit. The test states the target and is ignored so
+// CI passes, with the measurement in its reason; the band is not loosened.
 #[test]
-#[ignore = "fails: on noisy Ishigami at 300 runs the Wald interval covers ~0.8 (16/20 measured) and its width is 0.69 of 2 z sd(estimate); ~10 min"]
+#[ignore = "fails: noisy Ishigami, 300 runs, SE: 175/200 covered (band 179-198), width 0.92 of 2 z sd, estimate 4.3 % high; ~10 min"]
 fn noise_interval_covers_on_noisy_ishigami() {
     let sd = 0.7;
     let opts = FitOptions { kernel: Kernel::SquaredExponential, ..FitOptions::default() };
