@@ -35,6 +35,14 @@ pub struct Posterior {
 }
 
 impl Factor {
+    /// `L^-1 ks^T` (`n x m`) for cross-covariances `ks` (`m x n`): `ks K^-1 ks^T` is its Gram
+    /// matrix, by one triangular solve rather than a product with an explicit `K^-1`.
+    pub(crate) fn whiten(&self, ks: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut v = ks.transpose();
+        self.l.solve_lower_triangular_mut(&mut v);
+        v
+    }
+
     /// `sf2 C(X*, X)` at the scaled points `xs` (`m x n`).
     pub(crate) fn cross(&self, kernel: super::Kernel, xs: &Scaled) -> DMatrix<f64> {
         cross_correlation(kernel, xs, &self.scaled) * self.sf2
@@ -69,11 +77,12 @@ impl Gp {
             let ks = f.cross(self.data.kernel, &Scaled::new(rows, &f.inv_ls));
             let hs = self.data.mean.basis(rows, d);
             let m = &hs * &f.beta + &ks * &f.alpha;
-            let q = &ks * &f.kinv;
+            // ks K^-1 ks^T by the factor: |L^-1 ks_i^T|^2, no inverse formed
+            let v = f.whiten(&ks);
             let u = hs - &ks * &f.kinv_h;
             let uc = &u * &f.cov_beta;
             for i in 0..ks.nrows() {
-                let explained = q.row(i).dot(&ks.row(i));
+                let explained = v.column(i).norm_squared();
                 let var = f.sf2 - explained + uc.row(i).dot(&u.row(i));
                 mean.push(ym + ys * m[i]);
                 sd.push(ys * var.max(0.0).sqrt());
@@ -104,7 +113,8 @@ impl Gp {
         let m = &hs * &f.beta + &ks * &f.alpha;
         let u = hs - &ks * &f.kinv_h;
         let mut cov = cross_correlation(self.data.kernel, &xs, &xs) * f.sf2;
-        cov -= &ks * &f.kinv * ks.transpose();
+        let v = f.whiten(&ks);
+        cov -= v.transpose() * &v;
         cov += &u * &f.cov_beta * u.transpose();
         cov = (&cov + cov.transpose()) * (0.5 * ys * ys);
         Posterior { mean: m.iter().map(|v| ym + ys * v).collect(), cov: cov.transpose().as_slice().to_vec() }
@@ -141,5 +151,36 @@ impl Gp {
                 post.mean.iter().zip(lz.iter()).map(|(a, b)| a + b).collect()
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{FitOptions, Gp};
+    use super::Scaled;
+
+    // The triangular solves against the explicit inverse they replaced: the same variances and
+    // covariances to 1e-10 relative on a well-conditioned fit (noise ~0.1 of the signal), where
+    // rounding differences are ~1e-13; a wrong transpose or factor is off by O(1).
+    #[test]
+    fn solves_agree_with_the_explicit_inverse() {
+        let (n, d) = (40, 2);
+        let x: Vec<f64> = crate::design::latin_hypercube(n, d, 3).rows().flatten().copied().collect();
+        let y: Vec<f64> = x.chunks(d).enumerate().map(|(i, r)| (4.0 * r[0]).sin() + r[1] + 0.1 * ((i * 7919) % 13) as f64 / 13.0).collect();
+        let gp = Gp::fit(&x, &y, d, &FitOptions::default()).unwrap();
+        let pts = [0.1, 0.2, 0.5, 0.5, 0.93, 0.04, 1.1, -0.05];
+        let f = &gp.f;
+        let ks = f.cross(gp.data.kernel, &Scaled::new(&pts, &f.inv_ls));
+        let explicit = &ks * &f.kinv * ks.transpose();
+        let v = f.whiten(&ks);
+        let solved = v.transpose() * &v;
+        for (a, b) in explicit.iter().zip(solved.iter()) {
+            assert!((a - b).abs() <= 1e-10 * a.abs().max(f.sf2), "{a} vs {b}");
+        }
+        let post = gp.posterior(&pts);
+        let p = gp.predict(&pts);
+        for i in 0..4 {
+            assert!((post.cov[i * 4 + i].sqrt() - p.sd[i]).abs() <= 1e-10 * p.sd[i].max(1e-3));
+        }
     }
 }
