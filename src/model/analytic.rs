@@ -3,9 +3,12 @@
 //! They let the UQ machinery be checked against known answers in seconds. Each takes an optional
 //! per-run delay (the input `delay_s`, else the model's own `delay`) that sleeps in small steps,
 //! polling the run's cancel flag and deadline, so resume and kill tests can interrupt a run in the
-//! middle; and an optional noise (the input `noise_sd`): a standard normal drawn from the run's
-//! placement seed, times `noise_sd`, is added to the output, so a noisy model scatters across
-//! placements the way a DEM heap does while its noise-free part keeps its exact indices.
+//! middle; and an optional noise (the input `noise_sd`): a standard normal times `noise_sd` is
+//! added to the output, so a noisy model scatters across placements the way a DEM heap does while
+//! its noise-free part keeps its exact indices. The normal is drawn from the run's placement seed
+//! (runs that share a placement share it, as a settled pile is shared), or, with the study's
+//! `noise_seed = "run"` ([`NOISE_SEED_INPUT`]), from the run's own seed: as the discharge's chaos
+//! behaves, different in every run, the rows of one Saltelli sample included.
 
 use super::{Model, RunContext, RunInputs, RunOutput, Status};
 use crate::error::InputError;
@@ -18,6 +21,10 @@ pub const DELAY_INPUT: &str = "delay_s";
 
 /// The input that adds `noise_sd` times a standard normal (from the placement seed) to `y`.
 pub const NOISE_INPUT: &str = "noise_sd";
+
+/// The input that draws the noise from the run's own seed when it is 1 (the study file's
+/// `noise_seed = "run"`, `crate::study::file`); absent, the noise is the placement's.
+pub const NOISE_SEED_INPUT: &str = "noise_seed";
 
 /// How often a delayed run looks at its cancel flag and deadline.
 const POLL: Duration = Duration::from_millis(5);
@@ -70,11 +77,18 @@ pub fn placement_normal(inputs: &RunInputs) -> f64 {
     standard_normal(&mut rng(inputs.seeds.placement))
 }
 
+/// The standard normal of a run's own seed: no two runs share it.
+pub fn run_normal(inputs: &RunInputs) -> f64 {
+    use crate::stats::seed::{rng, standard_normal};
+    standard_normal(&mut rng(inputs.seeds.run))
+}
+
 /// The noise the `noise_sd` input adds to a run's output (0 without the input).
 fn noise_of(inputs: &RunInputs) -> Result<f64, RunOutput> {
+    let z = |inputs: &RunInputs| if inputs.get(NOISE_SEED_INPUT) == Some(1.0) { run_normal(inputs) } else { placement_normal(inputs) };
     match inputs.get(NOISE_INPUT) {
         None => Ok(0.0),
-        Some(sd) if sd >= 0.0 && sd.is_finite() => Ok(if sd == 0.0 { 0.0 } else { sd * placement_normal(inputs) }),
+        Some(sd) if sd >= 0.0 && sd.is_finite() => Ok(if sd == 0.0 { 0.0 } else { sd * z(inputs) }),
         Some(sd) => Err(failed(format!("{NOISE_INPUT} = {sd} is outside the allowed range [0, inf)"))),
     }
 }
@@ -161,7 +175,7 @@ impl Ishigami {
 
 impl Model for Ishigami {
     fn input_names(&self) -> Vec<String> {
-        ["x1", "x2", "x3", "a", "b", NOISE_INPUT, DELAY_INPUT].map(String::from).to_vec()
+        ["x1", "x2", "x3", "a", "b", NOISE_INPUT, NOISE_SEED_INPUT, DELAY_INPUT].map(String::from).to_vec()
     }
     fn output_names(&self) -> Vec<String> {
         vec!["y".into()]
@@ -236,7 +250,7 @@ impl SobolG {
 
 impl Model for SobolG {
     fn input_names(&self) -> Vec<String> {
-        (1..=self.a.len()).map(|i| format!("x{i}")).chain([NOISE_INPUT.to_string(), DELAY_INPUT.to_string()]).collect()
+        (1..=self.a.len()).map(|i| format!("x{i}")).chain([NOISE_INPUT, NOISE_SEED_INPUT, DELAY_INPUT].map(String::from)).collect()
     }
     fn output_names(&self) -> Vec<String> {
         vec!["y".into()]
@@ -271,7 +285,7 @@ impl Model for Linear {
     fn input_names(&self) -> Vec<String> {
         let xs = (1..=Self::K).map(|i| format!("x{i}"));
         let bs = (1..=Self::K).map(|i| format!("b{i}"));
-        xs.chain(bs).chain([NOISE_INPUT.to_string(), DELAY_INPUT.to_string()]).collect()
+        xs.chain(bs).chain([NOISE_INPUT, NOISE_SEED_INPUT, DELAY_INPUT].map(String::from)).collect()
     }
     fn output_names(&self) -> Vec<String> {
         vec!["y".into()]

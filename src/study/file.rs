@@ -6,6 +6,7 @@
 use super::inputs::{Dist, Input};
 use super::registry;
 use crate::error::{nearest, InputError};
+use crate::model::analytic::NOISE_SEED_INPUT;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -210,8 +211,23 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     };
     let known = model.input_names();
 
+    let mut table = raw.inputs.clone();
     let mut leaves = Vec::new();
-    flatten_inputs(&raw.inputs, "", &mut leaves)?;
+    if raw.model != "command" && table.contains_key(NOISE_SEED_INPUT) && !known.iter().any(|n| n == NOISE_SEED_INPUT) {
+        return Err(InputError::new(
+            format!("inputs.{NOISE_SEED_INPUT}"),
+            format!("model {} has no input {NOISE_SEED_INPUT}: it chooses where the analytic models' noise_sd is drawn from", raw.model),
+        ));
+    }
+    if known.iter().any(|n| n == NOISE_SEED_INPUT)
+        && let Some(v) = table.remove(NOISE_SEED_INPUT)
+        && noise_seed(&v)? == NoiseSeed::Run
+    {
+        // carried to the model as a fixed input, so the plan records it beside noise_sd; the
+        // default ("placement") adds nothing, and leaves every earlier plan as it was
+        leaves.push((NOISE_SEED_INPUT.to_string(), Dist::Fixed { value: 1.0 }));
+    }
+    flatten_inputs(&table, "", &mut leaves)?;
     if let Some((name, _)) = leaves.iter().find(|(name, _)| !known.contains(name)) {
         let hint = match nearest(name, known.iter().map(String::as_str)) {
             Some(n) => format!("; did you mean {n}?"),
@@ -330,6 +346,26 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
 
 /// Walks `[inputs]` into `(dotted name, distribution)` leaves: a number is fixed, a table with
 /// `dist` is a distribution, any other table is a group (`[inputs.pp]`).
+/// Where an analytic model's noise is drawn from: `noise_seed` in `[inputs]`, beside `noise_sd`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoiseSeed {
+    /// The run's placement seed: the runs of one placement (a Saltelli sample's rows) share it.
+    Placement,
+    /// The run's own seed: every run its own, as the discharge's chaos behaves.
+    Run,
+}
+
+fn noise_seed(v: &toml::Value) -> Result<NoiseSeed, InputError> {
+    let field = format!("inputs.{NOISE_SEED_INPUT}");
+    let allowed = "allowed: \"placement\" (the default: runs sharing a placement share their noise) or \"run\" (each run its own)";
+    match v.as_str() {
+        Some("placement") => Ok(NoiseSeed::Placement),
+        Some("run") => Ok(NoiseSeed::Run),
+        Some(other) => Err(InputError::new(field, format!("{other:?} is not a noise seed; {allowed}"))),
+        None => Err(InputError::new(field, format!("expected a string, found a {}; {allowed}", v.type_str()))),
+    }
+}
+
 fn flatten_inputs(table: &toml::Table, prefix: &str, out: &mut Vec<(String, Dist)>) -> Result<(), InputError> {
     for (key, value) in table {
         let name = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
