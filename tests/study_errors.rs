@@ -220,3 +220,14 @@ fn a_bad_validation_table_is_refused_at_plan_time() {
     let unknown_figures = format!("{GOOD}\n[validation]\noutput = \"y\"\nexperiment = \"table2.experimnt\"\n");
     refused("errors-validation-figures", &unknown_figures, &["validation.experiment", "did you mean \"table2.experiment\""]);
 }
+
+#[test]
+fn a_noise_seed_other_than_placement_or_run_is_refused() {
+    let allowed = ["inputs.noise_seed", "allowed: \"placement\"", "or \"run\""];
+    let text = GOOD.replace("x3 = {", "noise_sd = 0.5\nnoise_seed = \"chaos\"\nx3 = {");
+    refused("errors-noise-seed-word", &text, &[&allowed[..], &["\"chaos\" is not a noise seed", "(line 14)"]].concat());
+    let text = GOOD.replace("x3 = {", "noise_seed = 1\nx3 = {");
+    refused("errors-noise-seed-number", &text, &[&allowed[..], &["expected a string, found a integer"]].concat());
+    // A model without the analytic noise has no noise seed to choose.
+    refused("errors-noise-seed-dem", &repose("noise_seed = \"run\""), &["inputs.noise_seed", "model repose-box has no input noise_seed"]);
+}
