@@ -194,6 +194,9 @@ pub fn fit(
             Some(v) => {
                 let targets = targets(v);
                 let values: Vec<f64> = targets.iter().map(|t| t.1).collect();
+                // SEAM(issue 37, crates/stats): `gp::reach` searches the unit cube, the runs'
+                // min/max; it is to search `reach_box(&marginals)`, each input's planned support,
+                // once it takes a candidate box (one more argument or a `ReachOptions` field).
                 let found = gp::reach(&gp, &laws, &values, &ReachOptions { level: options.confidence, seed: derive_seed(seed, 3, 0), ..ReachOptions::default() });
                 targets.into_iter().map(|t| t.0).zip(found).collect()
             }
@@ -215,10 +218,28 @@ pub fn fit(
     out
 }
 
+/// The box, in the surrogate's unit-cube coordinates, where `gp::reach` may look for the
+/// targets: each input's planned support (its distribution's bounds), not the runs' min/max the
+/// cube spans. An unbounded end is taken at the law's 0.1 % (99.9 %) quantile, or the runs' own
+/// end if that is further: a normal input has no bound, and the surrogate nothing to say far
+/// beyond its runs.
+pub fn reach_box(laws: &[InputLaw]) -> Vec<(f64, f64)> {
+    laws.iter()
+        .map(|l| {
+            let (lo, hi) = l.range;
+            let (a, b) = l.marginal.support();
+            let a = if a.is_finite() { a } else { l.marginal.quantile(1e-3).min(lo) };
+            let b = if b.is_finite() { b } else { l.marginal.quantile(1.0 - 1e-3).max(hi) };
+            ((a - lo) / (hi - lo), (b - lo) / (hi - lo))
+        })
+        .collect()
+}
+
 /// An input's planned law and range.
-struct InputLaw {
-    marginal: Marginal,
-    range: (f64, f64),
+pub struct InputLaw {
+    pub marginal: Marginal,
+    /// The planned `(min, max)`: the unit cube's ends.
+    pub range: (f64, f64),
 }
 
 impl InputLaw {
@@ -242,4 +263,30 @@ fn input_marginals(results: &Results, inputs: &[String]) -> Result<Vec<InputLaw>
             Ok(InputLaw { marginal, range })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::inputs::Dist;
+
+    fn law(name: &str, dist: Dist, range: (f64, f64)) -> InputLaw {
+        InputLaw { marginal: Marginal::new(&format!("inputs.{name}"), &dist, &PhysicalRange::of(name)).unwrap(), range }
+    }
+
+    #[test]
+    fn the_reach_box_is_the_planned_support_in_unit_cube_coordinates() {
+        // U(0, 1) whose runs spanned [0.1, 0.8]: the support reaches 1/7 of the span below the
+        // cube and 2/7 above it.
+        let u = law("x1", Dist::Uniform { low: 0.0, high: 1.0 }, (0.1, 0.8));
+        // A normal is unbounded: its 0.1 % and 99.9 % quantiles, 3.090 sd out.
+        let n = law("x2", Dist::Normal { mean: 0.0, sd: 1.0 }, (-2.0, 2.0));
+        // table 1's pw.dynamic_friction_deg, cut at 0 deg by the physical range and 3 sd above.
+        let t = law("pw.dynamic_friction_deg", Dist::TruncatedNormal { mean: 16.5, sd: 7.35, k: Some(3.0), low: None, high: None }, (2.0, 30.0));
+        let b = reach_box(&[u, n, t]);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-3;
+        assert!(close(b[0].0, -1.0 / 7.0) && close(b[0].1, 9.0 / 7.0), "{:?}", b[0]);
+        assert!(close(b[1].0, (-3.0902 + 2.0) / 4.0) && close(b[1].1, (3.0902 + 2.0) / 4.0), "{:?}", b[1]);
+        assert!(close(b[2].0, -2.0 / 28.0) && close(b[2].1, (38.55 - 2.0) / 28.0), "{:?}", b[2]);
+    }
 }
