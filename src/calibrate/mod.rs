@@ -41,6 +41,7 @@ mod stream {
     pub const SURROGATE: u64 = 41;
     pub const SAMPLER: u64 = 42;
     pub const DESIGN: u64 = 43;
+    pub const PREDICTIVE: u64 = 44;
 }
 
 /// One round's posterior, as the report shows its path.
@@ -146,7 +147,7 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
         }
     }
     let mut c = last.expect("max_rounds >= 1");
-    let points = next_round_design(&priors, &c.posterior.samples, spec.rounds.predictive_runs, derive_seed(spec.seed, stream::DESIGN, u64::MAX))?;
+    let points = predictive_draws(&c.posterior.samples, spec.rounds.predictive_runs, derive_seed(spec.seed, stream::PREDICTIVE, 0));
     if !run_round(spec, dir, Round::Predictive, Some(&points), &mut budget, cancel, log)? {
         return Ok(Outcome::Stopped { folder: dir.join(Round::Predictive.folder()) });
     }
@@ -155,6 +156,26 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
     c.predictive = Some(predictive);
     report::write(&c)?;
     Ok(Outcome::Done(Box::new(c)))
+}
+
+/// The predictive check's points: `k` of the pooled posterior draws, chosen uniformly without
+/// replacement (a seeded partial Fisher-Yates), so the check's runs follow the posterior itself.
+/// The design rounds' maximin pick would not do here: it spreads its points toward the
+/// posterior's tails (about 1.5 times its sd at 30 points), and the check's spread, area metric
+/// and `u_input` would be the method's, not the model's. A chain repeats its state on a
+/// rejection, so two points may coincide; each is still a draw, and each run has its own
+/// placement.
+pub fn predictive_draws(samples: &crate::stats::posterior::Samples, k: usize, seed: u64) -> Vec<Vec<f64>> {
+    use crate::stats::seed::{below, rng};
+    let draws: Vec<&[f64]> = samples.pooled().collect();
+    let k = k.min(draws.len());
+    let mut order: Vec<usize> = (0..draws.len()).collect();
+    let mut r = rng(seed);
+    for i in 0..k {
+        let j = i + below(&mut r, (draws.len() - i) as u64) as usize;
+        order.swap(i, j);
+    }
+    order[..k].iter().map(|&i| draws[i].to_vec()).collect()
 }
 
 /// Whether every planned run of the round folder `folder` is recorded (ok or not); false for a
@@ -180,7 +201,7 @@ fn log_likelihood<'a>(spec: &CalibrationSpec, emulator: &'a Emulator, held: Vec<
         let at = emulator.at_given(theta, &held);
         let mut ll = mean_log_likelihood(&mean_target, at.mean, at.mean_sd);
         if let Some(t) = &sd_target {
-            ll += sd_log_likelihood(t, at.spread, 0.0);
+            ll += sd_log_likelihood(t, at.spread, at.spread_sd);
         }
         ll
     }
@@ -253,7 +274,13 @@ fn run_round(spec: &CalibrationSpec, dir: &Path, round: Round, points: Option<&[
     let file = dir.join(format!("{}.toml", round.folder()));
     match std::fs::read_to_string(&file) {
         Ok(old) if old == text => {}
-        Ok(_) => anyhow::bail!("{} differs from what this calibration writes for it: the runs so far came from other settings (remove the calibration folder to start over)", file.display()),
+        // A round is planned once, and its runs are read against that frozen plan. The frozen
+        // calibration file and scene (`freeze`) guard that it belongs to this calibration, so a
+        // round that differs was planned by an earlier version of uq from another posterior (or,
+        // for the predictive check, by the design rounds' maximin pick): the posterior is a
+        // function of the runs, wherever they were placed, and replanning under them would
+        // orphan every run recorded.
+        Ok(_) => log(&format!("{}: planned by an earlier version of uq; its frozen plan is kept", file.display())),
         Err(_) => atomic::write(&file, text.as_bytes(), atomic::Durability::Synced)?,
     }
     let study = Study::load(&file)?;
