@@ -113,6 +113,8 @@ fn the_predictive_check_runs_at_draws_of_the_posterior() {
     assert!((ratio - 1.0).abs() < tol, "the check's spread is {ratio:.3} posterior sds");
     let m = x.iter().sum::<f64>() / K as f64;
     assert!((m - post_mean).abs() < 3.0 * post_sd / (K as f64).sqrt(), "the check's mean {m} against {post_mean}");
+    let report = std::fs::read_to_string(root.join("out/report.md")).unwrap();
+    assert!(report.contains(&format!("{K} runs at draws from the final posterior")), "{report}");
     // The tolerance tells the two picks apart: the design rounds' maximin pick from the same
     // number of standard-normal draws spreads to well over 1 + tol sds.
     let mut state = 12345u64;

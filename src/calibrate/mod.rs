@@ -147,7 +147,7 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
         }
     }
     let mut c = last.expect("max_rounds >= 1");
-    let points = predictive_draws(&c.posterior.samples, spec.rounds.predictive_runs, derive_seed(spec.seed, stream::PREDICTIVE, 0));
+    let points = predictive_points(spec, &c.posterior);
     if !run_round(spec, dir, Round::Predictive, Some(&points), &mut budget, cancel, log)? {
         return Ok(Outcome::Stopped { folder: dir.join(Round::Predictive.folder()) });
     }
@@ -156,6 +156,18 @@ pub fn calibrate(spec: &CalibrationSpec, dir: &Path, run: &RunOptions, cancel: &
     c.predictive = Some(predictive);
     report::write(&c)?;
     Ok(Outcome::Done(Box::new(c)))
+}
+
+/// The points this calibration plans its predictive check at, from its final posterior.
+pub fn predictive_points(spec: &CalibrationSpec, posterior: &Posterior) -> Vec<Vec<f64>> {
+    predictive_draws(&posterior.samples, spec.rounds.predictive_runs, derive_seed(spec.seed, stream::PREDICTIVE, 0))
+}
+
+/// Whether the folder's predictive check was planned at this posterior's draws, not frozen from
+/// an earlier version's plan.
+pub fn predictive_planned_here(c: &Calibration) -> bool {
+    let text = rounds::study_text(&c.spec, Round::Predictive, Some(&predictive_points(&c.spec, &c.posterior)));
+    std::fs::read_to_string(c.dir.join(format!("{}.toml", Round::Predictive.folder()))).is_ok_and(|old| old == text)
 }
 
 /// The predictive check's points: `k` of the pooled posterior draws, chosen uniformly without

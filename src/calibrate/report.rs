@@ -265,7 +265,14 @@ fn predictive_section(doc: &mut Vec<Block>, c: &Calibration, folder: &std::path:
     let g = |k: &str| num(p[k].as_f64().unwrap_or(f64::NAN));
     let dist = &p["distribution"];
     let h = |k: &str| num(dist[k].as_f64().unwrap_or(f64::NAN));
-    doc.push(Paragraph(format!("{} runs at draws from the final posterior (`{}`), against the experiment:", p["n_ok"], folder.display())));
+    let at = if super::predictive_planned_here(c) {
+        "at draws from the final posterior".to_string()
+    } else {
+        // a frozen plan from an earlier version of uq (the design rounds' maximin pick, from
+        // the posterior of its day): saying "draws from this posterior" would not be true
+        format!("at the points of its frozen plan (`{}.toml`, planned by an earlier version of uq: not draws from this posterior)", super::rounds::Round::Predictive.folder())
+    };
+    doc.push(Paragraph(format!("{} runs {at} (`{}`), against the experiment:", p["n_ok"], folder.display())));
     doc.push(Table(
         ["", "n", "min", "max", "mean", "sd"].map(String::from).to_vec(),
         vec![
