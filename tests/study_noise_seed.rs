@@ -89,7 +89,6 @@ fn scratch_plan(name: &str, text: &str) -> std::path::PathBuf {
 }
 
 #[test]
-#[ignore = "needs centred S1 from crates/stats (issue 37)"]
 fn with_per_run_noise_s1_is_the_noisy_outputs_index() {
     // V_i = 1/12 per input, V_f = 3/12, sigma^2 = 0.25: S1_i = (1/12) / (0.25 + 0.25) = 1/6 for
     // the output as it is observed, noise and all. The per-run noise does not cancel between a

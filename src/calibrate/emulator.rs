@@ -118,7 +118,10 @@ impl Emulator {
         for row in &values {
             x.extend(row.iter().zip(&ranges).map(|(v, (lo, hi))| scale(*v, *lo, *hi)));
         }
-        let gp = Gp::fit(&x, &y, columns.len(), &FitOptions { seed, ..FitOptions::default() }).map_err(|e| anyhow::anyhow!("the surrogate could not be fitted: {}", e.message))?;
+        // The kernel and mean by evidence, as a summary's surrogate (docs/statistics.md).
+        let gp = crate::stats::gp::select_model(&x, &y, columns.len(), &FitOptions { seed, ..FitOptions::default() })
+            .map_err(|e| anyhow::anyhow!("the surrogate could not be fitted: {}", e.message))?
+            .chosen;
         let marginals: Vec<Marginal> = nuisance
             .iter()
             .map(|n| {

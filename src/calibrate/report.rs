@@ -109,7 +109,10 @@ pub fn headline(c: &Calibration) -> Result<Value> {
         "correlation": last.summary.correlation,
         "warnings": last.summary.warnings(&priors, &names),
         "acceptance": c.posterior.acceptance,
-        "surrogate": {"inputs": c.emulator.columns, "noise_sd": hp.noise_sd, "signal_sd": hp.signal_sd, "q2_loo": loo.q2, "coverage_95_loo": loo.coverage_95, "loo_points": loo.points, "n_train": c.emulator.gp.n()},
+        "surrogate": {"inputs": c.emulator.columns,
+                      "kernel": crate::summary::surrogate::kernel_name(c.emulator.gp.data().kernel),
+                      "mean": crate::summary::surrogate::mean_name(c.emulator.gp.data().mean),
+                      "noise_sd": hp.noise_sd, "signal_sd": hp.signal_sd, "q2_loo": loo.q2, "coverage_95_loo": loo.coverage_95, "loo_points": loo.points, "n_train": c.emulator.gp.n()},
         "path": rounds,
         "conditionals": c.conditionals.iter().map(|k| {
             let given: serde_json::Map<String, Value> = k.given.iter().map(|(n, v)| (n.clone(), json!(v))).collect();

@@ -65,11 +65,26 @@ pub struct Surrogate {
     /// For the validated output: each reference value (what it is, e.g. `experiment
     /// (table2.experiment)`) and whether and where the emulator reaches it.
     pub reach: Vec<(String, Reach)>,
+    /// Every kernel and mean candidate with its evidence, and the winner's margins.
+    pub choice: Choice,
+}
+
+/// How the surrogate's kernel and mean were chosen ([`gp::select`]): the kernel by restricted
+/// likelihood within each mean, the mean by leave-one-out log predictive density.
+#[derive(Debug, Clone)]
+pub struct Choice {
+    pub candidates: Vec<gp::select::Candidate>,
+    pub kernel_margin: f64,
+    pub mean_margin: f64,
 }
 
 impl Surrogate {
     pub fn kernel_name(&self) -> &'static str {
         kernel_name(self.gp.data().kernel)
+    }
+
+    pub fn mean_name(&self) -> &'static str {
+        mean_name(self.gp.data().mean)
     }
 
     /// Unit-cube coordinate `u` of input `i` in the input's own units.
@@ -81,6 +96,13 @@ impl Surrogate {
     /// A main effect's grid in the input's own units.
     pub fn grid(&self, i: usize) -> Vec<f64> {
         self.main_effects[i].x.iter().map(|&u| self.unscale(i, u)).collect()
+    }
+}
+
+pub fn mean_name(m: gp::Mean) -> &'static str {
+    match m {
+        gp::Mean::Constant => "constant",
+        gp::Mean::Linear => "linear",
     }
 }
 
@@ -179,8 +201,8 @@ pub fn fit(
         let y: Vec<f64> = rows.iter().map(|&i| results.finished[&results.plan[i].run_id].outputs[o]).collect();
         let seed = derive_seed(seed, super::SURROGATE_STREAM, k as u64);
         let fit_options = FitOptions { seed, ..FitOptions::default() };
-        let gp = match Gp::fit(&x, &y, d, &fit_options) {
-            Ok(gp) => gp,
+        let (gp, choice) = match gp::select::select_model(&x, &y, d, &fit_options) {
+            Ok(s) => (s.chosen, Choice { candidates: s.candidates, kernel_margin: s.kernel_margin, mean_margin: s.mean_margin }),
             Err(e) => {
                 notes.push(format!("`{name}`: the surrogate could not be fitted: {}", e.message));
                 continue;
@@ -194,10 +216,8 @@ pub fn fit(
             Some(v) => {
                 let targets = targets(v);
                 let values: Vec<f64> = targets.iter().map(|t| t.1).collect();
-                // SEAM(issue 37, crates/stats): `gp::reach` searches the unit cube, the runs'
-                // min/max; it is to search `reach_box(&marginals)`, each input's planned support,
-                // once it takes a candidate box (one more argument or a `ReachOptions` field).
-                let found = gp::reach(&gp, &laws, &values, &ReachOptions { level: options.confidence, seed: derive_seed(seed, 3, 0), ..ReachOptions::default() });
+                // Within the planned support, not the runs' min/max the unit cube spans.
+                let found = gp::reach_in(&gp, &laws, &reach_box(&marginals), &values, &ReachOptions { level: options.confidence, seed: derive_seed(seed, 3, 0), ..ReachOptions::default() });
                 targets.into_iter().map(|t| t.0).zip(found).collect()
             }
             None => Vec::new(),
@@ -213,7 +233,7 @@ pub fn fit(
             run_ids: rows.iter().map(|&i| results.plan[i].run_id).collect(),
             gp: gp.data().clone(),
         };
-        out.push(Surrogate { output: name.clone(), model, gp, y, noise_sd, loo, sobol, main_effects, reach });
+        out.push(Surrogate { output: name.clone(), model, gp, y, noise_sd, loo, sobol, main_effects, reach, choice });
     }
     out
 }

@@ -28,17 +28,20 @@ pub fn blocks(summary: &Summary) -> Vec<Block> {
     let mut blocks = vec![
         Block::Heading(2, "Surrogate (Gaussian process with a noise term)".into()),
         Block::Paragraph(format!(
-            "For each output, a Gaussian process `y = f(x) + e` fitted to its ok runs (docs/statistics.md, \"Surrogate\"): an anisotropic Matérn 5/2 kernel on the inputs scaled to the unit cube by their planned ranges, a constant mean, and the noise `e` estimated with the length scales by maximum marginal likelihood. The noise is the part of the output no input explains (here: the placement and the discharge's chaos). S1 and ST are the Sobol indices of the emulator's mean `f` over the inputs' planned distributions; their {level} intervals combine posterior realisations of `f` with parametric-bootstrap refits of the hyperparameters. The noise share is the noise variance over the noise plus the variance of `f`. Q² is the leave-one-out predictivity `1 - PRESS / SS`, each input point held out with all its runs (replicates of a point would otherwise predict each other); the coverage is the share of leave-one-out standardised residuals within ±1.96 (0.95 for an honest model). Length scales are in the input's own units: an input whose length scale is many times its range hardly moves the output."
+            "For each output, a Gaussian process `y = f(x) + e` fitted to its ok runs (docs/statistics.md, \"Surrogate\"): an anisotropic kernel on the inputs scaled to the unit cube by their planned ranges, a mean, and the noise `e` estimated with the length scales by restricted maximum likelihood (REML). The kernel (Matérn 5/2 or squared exponential) is the one with the larger restricted likelihood under each mean, and the mean (constant or linear) the one with the larger leave-one-out log predictive density; the margins are the winner's lead in log units. The noise is the part of the output no input explains (here: the placement and the discharge's chaos). S1 and ST are the Sobol indices of the emulator's mean `f` over the inputs' planned distributions; their {level} intervals combine posterior realisations of `f` with parametric-bootstrap refits of the hyperparameters. The noise share is the noise variance over the noise plus the variance of `f`. Q² is the leave-one-out predictivity `1 - PRESS / SS`, each input point held out with all its runs (replicates of a point would otherwise predict each other); the coverage is the share of leave-one-out standardised residuals within ±1.96 (0.95 for an honest model). Length scales are in the input's own units: an input whose length scale is many times its range hardly moves the output."
         )),
     ];
     for s in &summary.surrogate {
         let hp = s.gp.hyperparameters();
         blocks.push(Block::Heading(3, format!("`{}`", s.output)));
         blocks.push(Block::Paragraph(format!(
-            "{} runs at {} points, kernel {}; signal sd {}, noise sd {}, variance of `f` over the inputs {}, noise share {}; Q² (LOO) {}, LOO coverage of the 95 % interval {}.",
+            "{} runs at {} points, kernel {} (by {} in log restricted likelihood), mean {} (by {} in LOO log predictive density); signal sd {}, noise sd {}, variance of `f` over the inputs {}, noise share {}; Q² (LOO) {}, LOO coverage of the 95 % interval {}.",
             s.gp.n(),
             s.loo.points,
             s.kernel_name(),
+            num(s.choice.kernel_margin),
+            s.mean_name(),
+            num(s.choice.mean_margin),
             num(hp.signal_sd),
             with_interval(&s.noise_sd),
             with_interval(&s.sobol.variance),
@@ -197,6 +200,7 @@ pub fn headline(summary: &Summary) -> Value {
                         json!({
                             "reference": what, "target": r.target,
                             "max": r.max.value, "max_lo": r.max.lo, "max_hi": r.max.hi, "max_at": best,
+                            "mean_max": r.mean_max,
                             "p_somewhere": r.p_somewhere,
                             "share": r.share.value, "share_lo": r.share.lo, "share_hi": r.share.hi,
                             "region": region,
@@ -207,6 +211,13 @@ pub fn headline(summary: &Summary) -> Value {
                     "output": s.output,
                     "n_train": s.gp.n(),
                     "kernel": s.kernel_name(),
+                    "mean": s.mean_name(),
+                    "kernel_margin_log_reml": finite_or_null(s.choice.kernel_margin),
+                    "mean_margin_loo_lpd": finite_or_null(s.choice.mean_margin),
+                    "candidates": s.choice.candidates.iter().map(|c| json!({
+                        "kernel": super::kernel_name(c.kernel), "mean": super::mean_name(c.mean),
+                        "log_reml": c.log_reml, "loo_lpd": c.loo_lpd, "noise_sd": c.noise_sd,
+                    })).collect::<Vec<_>>(),
                     "length_scales": scales,
                     "signal_sd": hp.signal_sd,
                     "noise_sd": s.noise_sd.value, "noise_sd_lo": s.noise_sd.lo, "noise_sd_hi": s.noise_sd.hi,
@@ -221,4 +232,9 @@ pub fn headline(summary: &Summary) -> Value {
             })
             .collect(),
     )
+}
+
+/// JSON has no infinity: a margin over a candidate that could not be fitted is `null`.
+fn finite_or_null(x: f64) -> Value {
+    if x.is_finite() { json!(x) } else { Value::Null }
 }
