@@ -11,8 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-/// 12 runs of 0.05 s in chunks of 2: a killed worker leaves chunks half recorded, and runs last
-/// long enough for the heartbeat (every 500 ms at `--stale-after 3`) to be reached.
+/// 12 runs of 0.08 s in chunks of 2: a killed worker leaves chunks half recorded, and a worker's
+/// share of them outlasts its first heartbeat.
 const STUDY: &str = r#"
 name = "failpoints"
 model = "noop"
@@ -26,14 +26,14 @@ n = 12
 [inputs]
 x1 = { dist = "uniform", low = -1.0, high = 1.0 }
 x2 = { dist = "normal", mean = 10.0, sd = 2.0 }
-delay_s = 0.05
+delay_s = 0.08
 "#;
 
 const N: usize = 12;
 /// Short, so the test sees temporaries swept and a fresh marker taken over; long against the
 /// heartbeat, so a live worker on a loaded machine is never taken for dead.
 const STALE_AFTER: &str = "3";
-/// A resume of 12 runs of 0.05 s is done in about a second; anything near this bound is a wedge.
+/// A resume of 12 runs of 0.08 s is done in about a second; anything near this bound is a wedge.
 const RESUME_LIMIT: Duration = Duration::from_secs(60);
 
 fn planned(root: &Path, out: &str) -> PathBuf {
@@ -43,9 +43,11 @@ fn planned(root: &Path, out: &str) -> PathBuf {
 }
 
 fn run_cmd(root: &Path, dir: &Path, failpoint: Option<&str>, extra: &[&str]) -> Command {
-    let mut args = vec!["run", dir.to_str().unwrap(), "--batch-rows", "1", "--stale-after", STALE_AFTER];
-    if !extra.contains(&"--jobs") {
-        args.extend(["--jobs", "1"]);
+    let mut args = vec!["run", dir.to_str().unwrap(), "--batch-rows", "1"];
+    for (flag, default) in [("--jobs", "1"), ("--stale-after", STALE_AFTER)] {
+        if !extra.contains(&flag) {
+            args.extend([flag, default]);
+        }
     }
     args.extend_from_slice(extra);
     let mut c = uq(root, &args);
@@ -133,8 +135,9 @@ fn inject(root: &Path, dir: &Path, failpoint: &str, beside: bool) -> bool {
         }
         // Only a worker that gives runs back releases a claim.
         "release.tmp" => ("release.tmp:1".into(), &["--max-runs", "3"]),
-        // A run of the study lasts a few heartbeats: the first is sure to come.
-        "heartbeat.tmp" => ("heartbeat.tmp:1".into(), &[]),
+        // Beats every 200 ms (the shortest) at `--stale-after 1.2`: the first comes well within
+        // the victim's share of the runs, also beside a second worker.
+        "heartbeat.tmp" => ("heartbeat.tmp:1".into(), &["--stale-after", "1.2"]),
         f => (format!("{f}:2"), &[]),
     };
     if !beside {

@@ -30,25 +30,22 @@ fn model(kernel: Kernel, mean: Mean, theta: &[f64]) -> Gp {
     Gp::from_data(data).unwrap()
 }
 
-#[test]
-fn gradient_matches_finite_differences() {
+/// Checks the analytic gradient `grad` of the log likelihood `value` against central
+/// differences, for every kernel and mean. Truncation ~ h^2 |f'''| ~ 1e-10 and rounding
+/// ~ eps |f| / h ~ 1e-9 for |f| ~ 50, so 1e-6 relative leaves a wide margin while a wrong term
+/// (a factor 2, a missing sf2, a dropped H term) is off by O(1).
+fn check_gradient(value: fn(&Gp) -> f64, grad: fn(&Gp) -> Vec<f64>) {
     // ln l = ln(0.3, 0.7, 1.5), ln signal_sd^2 = ln(1.3^2), ln noise_sd^2 = ln(0.2^2)
     let theta = [0.3f64.ln(), 0.7f64.ln(), 1.5f64.ln(), 2.0 * 1.3f64.ln(), 2.0 * 0.2f64.ln()];
     for kernel in [Kernel::Matern52, Kernel::SquaredExponential] {
         for mean in [Mean::Constant, Mean::Linear] {
-            let g = model(kernel, mean, &theta).log_marginal_likelihood_gradient();
+            let g = grad(&model(kernel, mean, &theta));
             for j in 0..theta.len() {
-                // central differences: truncation ~ h^2 |f'''| ~ 1e-10 and rounding
-                // ~ eps |f| / h ~ 1e-9 for |f| ~ 50, so 1e-6 relative leaves a wide margin
-                // while a wrong term (a factor 2, a missing sf2) is off by O(1)
                 let h = 1e-5;
-                let mut tp = theta;
-                let mut tm = theta;
+                let (mut tp, mut tm) = (theta, theta);
                 tp[j] += h;
                 tm[j] -= h;
-                let fd = (model(kernel, mean, &tp).log_marginal_likelihood()
-                    - model(kernel, mean, &tm).log_marginal_likelihood())
-                    / (2.0 * h);
+                let fd = (value(&model(kernel, mean, &tp)) - value(&model(kernel, mean, &tm))) / (2.0 * h);
                 assert!(
                     (g[j] - fd).abs() <= 1e-6 * fd.abs().max(1.0),
                     "{kernel:?} {mean:?} parameter {j}: analytic {} vs finite difference {fd}",
@@ -60,30 +57,14 @@ fn gradient_matches_finite_differences() {
 }
 
 #[test]
+fn gradient_matches_finite_differences() {
+    check_gradient(Gp::log_marginal_likelihood, Gp::log_marginal_likelihood_gradient);
+}
+
+/// ln p_R's gradient replaces K^-1 by the projection P and n by n - p.
+#[test]
 fn restricted_gradient_matches_finite_differences() {
-    // the same check for ln p_R: its gradient replaces K^-1 by the projection P and n by n - p,
-    // so a slip there (a dropped H term) is off by O(1) in the signal variance's component
-    let theta = [0.3f64.ln(), 0.7f64.ln(), 1.5f64.ln(), 2.0 * 1.3f64.ln(), 2.0 * 0.2f64.ln()];
-    for kernel in [Kernel::Matern52, Kernel::SquaredExponential] {
-        for mean in [Mean::Constant, Mean::Linear] {
-            let g = model(kernel, mean, &theta).log_restricted_likelihood_gradient();
-            for j in 0..theta.len() {
-                let h = 1e-5;
-                let mut tp = theta;
-                let mut tm = theta;
-                tp[j] += h;
-                tm[j] -= h;
-                let fd = (model(kernel, mean, &tp).log_restricted_likelihood()
-                    - model(kernel, mean, &tm).log_restricted_likelihood())
-                    / (2.0 * h);
-                assert!(
-                    (g[j] - fd).abs() <= 1e-6 * fd.abs().max(1.0),
-                    "{kernel:?} {mean:?} parameter {j}: analytic {} vs finite difference {fd}",
-                    g[j]
-                );
-            }
-        }
-    }
+    check_gradient(Gp::log_restricted_likelihood, Gp::log_restricted_likelihood_gradient);
 }
 
 #[test]
