@@ -92,7 +92,7 @@ fn scratch_plan(name: &str, text: &str) -> std::path::PathBuf {
 fn with_per_run_noise_s1_is_the_noisy_outputs_index() {
     // V_i = 1/12 per input, V_f = 3/12, sigma^2 = 0.25: S1_i = (1/12) / (0.25 + 0.25) = 1/6 for
     // the output as it is observed, noise and all. The per-run noise does not cancel between a
-    // sample's rows; a centred estimator's sd at N = 1024 is about 0.02 (issue 37), so within
+    // sample's rows; a centred estimator's sd at N = 1024 is about 0.02, so within
     // 0.05 is 2.5 of them. The uncentred estimator's error grows with the mean over the sd
     // (35 / 0.7 here): its sd is 0.36-0.43, and it fails this.
     let root = scratch("noise-seed-s1");

@@ -191,8 +191,7 @@ pub fn spread_sd(noise: f64, noise_se: f64, spread: f64) -> f64 {
 /// noise on its lower bound (below what the runs resolve, interval `(0, sd)`) is taken as
 /// uncertain by its whole size; an interval that could not be computed gives none (the sd
 /// target then treats the noise as known, as before there was this term).
-// SEAM(issue 37, crates/stats): once `Gp` exposes the variance of ln(noise sd) directly, read
-// it here instead of inverting the interval.
+// Read off the interval because `Gp` does not expose the variance of ln(noise sd) itself.
 pub fn noise_sd_se(gp: &Gp) -> f64 {
     const ONE_SE: f64 = 0.682_689_492_137_085_9; // 2 Phi(1) - 1
     let sd = gp.noise_sd();

@@ -387,7 +387,7 @@ mod tests {
             assert_eq!(out.over_limit, over, "{law:?}");
             let ratio = out.torque.norm() / limit;
             match law {
-                // the dashpot's C_r w over the limit: about 0.114 w / F_n here (issue's figure)
+                // the dashpot's C_r w over the limit, 800 times it here
                 RollingLaw::Epsd => assert!(ratio > 1.5, "{ratio}"),
                 RollingLaw::Sds => assert!((ratio - 1.0).abs() <= 1e-12 && out.saturated, "{ratio}"),
             }
