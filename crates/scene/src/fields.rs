@@ -22,10 +22,12 @@ impl SceneConfig {
     /// booleans as 0 or 1. `None` for a name that is not a field.
     pub fn get(&self, name: &str) -> Option<f64> {
         let mut root = tree(&self.resolved());
-        match leaf_mut(&mut root, name)? {
+        let leaf = leaf_mut(&mut root, name)?;
+        match &*leaf {
             Value::Float(x) => Some(*x),
             Value::Integer(i) => Some(*i as f64),
             Value::Boolean(b) => Some(f64::from(u8::from(*b))),
+            Value::String(s) => choices_of(leaf)?.iter().position(|c| c == s).map(|i| i as f64),
             _ => None,
         }
     }
@@ -82,7 +84,26 @@ impl SceneConfig {
     }
 }
 
+/// Fields that name one of a closed set of choices. A study's inputs are numbers, so each choice
+/// is also its index in the list (the rolling law: 0 is `"epsd"`, 1 is `"sds"`).
+const CHOICES: &[(&str, &[&str])] = &[("rolling_law", &["epsd", "sds"])];
+
+fn choices_of(old: &Value) -> Option<&'static [&'static str]> {
+    let Value::String(s) = old else { return None };
+    CHOICES.iter().map(|(_, c)| *c).find(|c| c.contains(&s.as_str()))
+}
+
+fn choice_leaf(choices: &[&str], index: f64) -> Result<Value, String> {
+    let allowed = || choices.iter().enumerate().map(|(i, c)| format!("{i} ({c})")).collect::<Vec<_>>().join(", ");
+    (index.fract() == 0.0 && index >= 0.0 && (index as usize) < choices.len())
+        .then(|| Value::String(choices[index as usize].to_string()))
+        .ok_or_else(|| format!("{index} is not one of the choices {}", allowed()))
+}
+
 fn number_leaf(old: &Value, value: f64) -> Result<Value, String> {
+    if let Some(choices) = choices_of(old) {
+        return choice_leaf(choices, value);
+    }
     match old {
         Value::Float(_) => Ok(Value::Float(value)),
         Value::Integer(_) if value.fract() == 0.0 && value >= 0.0 && value <= i64::MAX as f64 => Ok(Value::Integer(value as i64)),
@@ -95,6 +116,12 @@ fn number_leaf(old: &Value, value: f64) -> Result<Value, String> {
 
 fn text_leaf(old: &Value, text: &str) -> Result<Value, String> {
     let text = text.trim();
+    if let Some(choices) = choices_of(old) {
+        if choices.contains(&text) {
+            return Ok(Value::String(text.to_string()));
+        }
+        return text.parse::<f64>().map_err(|_| format!("`{text}` is not one of {choices:?}")).and_then(|i| choice_leaf(choices, i));
+    }
     match old {
         Value::Float(_) => text.parse::<f64>().map(Value::Float).map_err(|_| format!("`{text}` is not a number")),
         Value::Integer(_) => text
@@ -117,8 +144,25 @@ fn unknown(name: &str) -> InputError {
     InputError::new(name, hint)
 }
 
+/// The scene as its TOML tree, with every choice field present: a file may leave a choice at its
+/// default unsaid, but a study must still be able to set it.
 fn tree(scene: &SceneConfig) -> Value {
-    Value::try_from(scene).expect("a scene serialises to TOML")
+    let mut root = Value::try_from(scene).expect("a scene serialises to TOML");
+    fill_choices(&mut root);
+    root
+}
+
+/// A table that holds a rolling friction is a material, and a material has a rolling law.
+fn fill_choices(v: &mut Value) {
+    let Value::Table(t) = v else { return };
+    if t.contains_key("rolling_friction") {
+        for (name, choices) in CHOICES {
+            t.entry(name.to_string()).or_insert_with(|| Value::String(choices[0].to_string()));
+        }
+    }
+    for (_, child) in t.iter_mut() {
+        fill_choices(child);
+    }
 }
 
 fn leaf_mut<'a>(root: &'a mut Value, name: &str) -> Option<&'a mut Value> {
@@ -152,6 +196,25 @@ mod tests {
             assert!(names.iter().any(|x| x == n), "{n} missing from {names:?}");
         }
         assert!(!names.iter().any(|x| x == "pp"), "tables are not leaves");
+        assert!(names.iter().any(|x| x == "pw.rolling_law"), "a choice left at its default is still settable");
+    }
+
+    #[test]
+    fn a_choice_is_set_by_its_name_or_its_index() {
+        use crate::config::RollingLaw;
+        let mut s = SceneConfig::default_scene();
+        assert_eq!(s.get("pp.rolling_law"), Some(0.0));
+        s.set("pp.rolling_law", 1.0).unwrap();
+        assert_eq!(s.pp.rolling_law.0, RollingLaw::Sds);
+        assert_eq!(s.get("pp.rolling_law"), Some(1.0));
+        assert_eq!(s.pw.rolling_law.0, RollingLaw::Epsd, "one field only");
+        s.set_str("pp.rolling_law", "epsd").unwrap();
+        assert_eq!(s.pp.rolling_law.0, RollingLaw::Epsd);
+        s.set_str("pw.rolling_law", "1").unwrap();
+        assert_eq!(s.pw.rolling_law.0, RollingLaw::Sds);
+        let err = s.clone().set("pp.rolling_law", 2.0).unwrap_err().to_string();
+        assert!(err.contains("pp.rolling_law") && err.contains("0 (epsd), 1 (sds)"), "{err}");
+        assert!(s.clone().set_str("pp.rolling_law", "cdt").is_err());
     }
 
     #[test]
