@@ -18,6 +18,8 @@ use crate::stats::gp::{self, FitOptions, Gp, GpData, Kernel, Loo, MainEffect, Ma
 use crate::study::validation::ValidationSpec;
 use crate::stats::{Estimate, derive_seed};
 use crate::study::inputs::PhysicalRange;
+use crate::study::file::FrictionPolicy;
+use crate::study::inputs::Dist;
 use crate::study::sampling::Marginal;
 use serde::{Deserialize, Serialize};
 
@@ -210,14 +212,17 @@ pub fn fit(
         };
         let scaled: Vec<Box<dyn Fn(f64) -> f64>> = marginals.iter().map(|m| m.scaled()).collect();
         let laws: Vec<gp::Marginal> = scaled.iter().map(|f| f.as_ref() as gp::Marginal).collect();
-        let sobol = gp::sobol(&gp, &laws, &SobolOptions { level: options.confidence, seed: derive_seed(seed, 1, 0), ..SobolOptions::default() });
-        let main_effects = gp::main_effects(&gp, &laws, &MainEffectOptions { level: options.confidence, seed: derive_seed(seed, 2, 0), ..MainEffectOptions::default() });
+        let clamp = Clamp::of_plan(results, inputs, &ranges);
+        let clamp_fn = |x: &mut [f64]| clamp.apply(x);
+        let point_map = gp::PointMap((!clamp.pairs.is_empty()).then_some(&clamp_fn as &(dyn Fn(&mut [f64]) + Sync)));
+        let sobol = gp::sobol(&gp, &laws, &SobolOptions { level: options.confidence, seed: derive_seed(seed, 1, 0), point_map, ..SobolOptions::default() });
+        let main_effects = gp::main_effects(&gp, &laws, &MainEffectOptions { level: options.confidence, seed: derive_seed(seed, 2, 0), point_map, ..MainEffectOptions::default() });
         let reach = match spec.filter(|v| &v.output == name) {
             Some(v) => {
                 let targets = targets(v);
                 let values: Vec<f64> = targets.iter().map(|t| t.1).collect();
                 // Within the planned support, not the runs' min/max the unit cube spans.
-                let found = gp::reach_in(&gp, &laws, &reach_box(&marginals), &values, &ReachOptions { level: options.confidence, seed: derive_seed(seed, 3, 0), ..ReachOptions::default() });
+                let found = gp::reach_in(&gp, &laws, &reach_box(&marginals), &values, &ReachOptions { level: options.confidence, seed: derive_seed(seed, 3, 0), point_map, ..ReachOptions::default() });
                 targets.into_iter().map(|t| t.0).zip(found).collect()
             }
             None => Vec::new(),
@@ -236,6 +241,58 @@ pub fn fit(
         out.push(Surrogate { output: name.clone(), model, gp, y, noise_sd, loo, sobol, main_effects, reach, choice });
     }
     out
+}
+
+/// The plan's `dynamic <= static` clamp (`dynamic_exceeds_static = "clamp"`) in the surrogate's
+/// unit-cube coordinates. The surrogate was fitted to clamped runs, so its indices, main effects
+/// and reach are taken over clamped points too: a point with dynamic > static is one the plan
+/// never runs.
+struct Clamp {
+    /// `(dynamic column, where its static angle comes from, the dynamic column's range)`.
+    pairs: Vec<(usize, Limit, (f64, f64))>,
+}
+
+/// A clamp's static angle: another column of the surrogate (with its range), or a fixed input.
+enum Limit {
+    Column(usize, (f64, f64)),
+    Fixed(f64),
+}
+
+impl Clamp {
+    fn of_plan(results: &Results, inputs: &[String], ranges: &[(f64, f64)]) -> Clamp {
+        let column = |name: &str| inputs.iter().position(|n| n == name);
+        let pairs = results
+            .manifest
+            .friction
+            .iter()
+            .filter(|f| f.policy == FrictionPolicy::Clamp)
+            .filter_map(|f| {
+                let dynamic = column(&format!("{}.dynamic_friction_deg", f.contact))?;
+                let static_name = format!("{}.static_friction_deg", f.contact);
+                let limit = match column(&static_name) {
+                    Some(j) => Limit::Column(j, ranges[j]),
+                    None => match results.manifest.input(&static_name)?.dist {
+                        Dist::Fixed { value } => Limit::Fixed(value),
+                        _ => return None,
+                    },
+                };
+                Some((dynamic, limit, ranges[dynamic]))
+            })
+            .collect();
+        Clamp { pairs }
+    }
+
+    fn apply(&self, x: &mut [f64]) {
+        for (dynamic, limit, (lo, hi)) in &self.pairs {
+            let limit_deg = match *limit {
+                Limit::Column(j, (a, b)) => a + x[j] * (b - a),
+                Limit::Fixed(v) => v,
+            };
+            if hi > lo {
+                x[*dynamic] = x[*dynamic].min((limit_deg - lo) / (hi - lo));
+            }
+        }
+    }
 }
 
 /// The box, in the surrogate's unit-cube coordinates, where `gp::reach` may look for the
@@ -288,7 +345,21 @@ fn input_marginals(results: &Results, inputs: &[String]) -> Result<Vec<InputLaw>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::study::inputs::Dist;
+
+    #[test]
+    fn the_clamp_moves_a_dynamic_angle_above_its_static_one_in_cube_coordinates() {
+        // dynamic in column 0 spanning [10, 30] deg, static in column 1 spanning [20, 40]; a
+        // second dynamic in column 2 spanning [0, 20] under a fixed static of 15 deg
+        let c = Clamp { pairs: vec![(0, Limit::Column(1, (20.0, 40.0)), (10.0, 30.0)), (2, Limit::Fixed(15.0), (0.0, 20.0))] };
+        // static 24 deg (0.2), dynamic 28 deg (0.9) -> 24 deg (0.7); dynamic 18 deg (0.9) -> 15 (0.75)
+        let mut x = [0.9, 0.2, 0.9];
+        c.apply(&mut x);
+        assert!((x[0] - 0.7).abs() < 1e-12 && x[1] == 0.2 && (x[2] - 0.75).abs() < 1e-12, "{x:?}");
+        // below their static angles they stay
+        let mut y = [0.3, 0.2, 0.5];
+        c.apply(&mut y);
+        assert_eq!(y, [0.3, 0.2, 0.5]);
+    }
 
     fn law(name: &str, dist: Dist, range: (f64, f64)) -> InputLaw {
         InputLaw { marginal: Marginal::new(&format!("inputs.{name}"), &dist, &PhysicalRange::of(name)).unwrap(), range }

@@ -16,11 +16,11 @@ use crate::bootstrap::percentile_interval;
 use super::model::Gp;
 use super::pathwise::Realisations;
 use super::random::{below, derive, rng, stream, uniform_open};
-use super::sobol::Marginal;
+use super::sobol::{Marginal, PointMap};
 
 /// How to compute main effects.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MainEffectOptions {
+pub struct MainEffectOptions<'a> {
     /// Grid points per input. Default 30.
     pub grid: usize,
     /// Base samples of the other inputs for the curve of the mean. Default 500.
@@ -35,9 +35,12 @@ pub struct MainEffectOptions {
     pub level: f64,
     /// Seed of every draw.
     pub seed: u64,
+    /// What the model does to a drawn point before it runs it (`E[f(map(x)) | x_i]`). Default
+    /// the identity.
+    pub point_map: PointMap<'a>,
 }
 
-impl Default for MainEffectOptions {
+impl Default for MainEffectOptions<'_> {
     fn default() -> Self {
         MainEffectOptions {
             grid: 30,
@@ -47,6 +50,7 @@ impl Default for MainEffectOptions {
             features: 300,
             level: 0.95,
             seed: 0,
+            point_map: PointMap::default(),
         }
     }
 }
@@ -67,8 +71,8 @@ pub struct MainEffect {
 }
 
 /// Points for the curves: for input `i`, grid point `g`, base sample `j` (in that order), the
-/// base sample with input `i` at its grid value.
-fn curve_points(base: &[f64], grid: &[Vec<f64>], d: usize) -> Vec<f64> {
+/// base sample with input `i` at its grid value, then moved by `map`.
+fn curve_points(base: &[f64], grid: &[Vec<f64>], d: usize, map: PointMap) -> Vec<f64> {
     let mut x = Vec::with_capacity(d * grid[0].len() * base.len());
     for (i, values) in grid.iter().enumerate() {
         for &v in values {
@@ -79,6 +83,7 @@ fn curve_points(base: &[f64], grid: &[Vec<f64>], d: usize) -> Vec<f64> {
             }
         }
     }
+    map.apply(&mut x, d);
     x
 }
 
@@ -105,12 +110,12 @@ pub fn main_effects(gp: &Gp, marginals: &[Marginal], opts: &MainEffectOptions) -
 
     let ms = opts.samples;
     let base = base_samples(ms, marginals, derive(opts.seed, stream::DESIGN, 0));
-    let big_values = gp.f.mean_std(kernel, mean, &curve_points(&base, &grid, d), d);
+    let big_values = gp.f.mean_std(kernel, mean, &curve_points(&base, &grid, d, opts.point_map), d);
     let big = block_means(big_values.iter().copied(), ms);
 
     let mr = opts.realisation_samples;
     let small_base = base_samples(mr, marginals, derive(opts.seed, stream::DESIGN, 1));
-    let small_x = curve_points(&small_base, &grid, d);
+    let small_x = curve_points(&small_base, &grid, d, opts.point_map);
     let small = block_means(gp.f.mean_std(kernel, mean, &small_x, d).into_iter(), mr);
     let real = Realisations::draw(&gp.f, kernel, &gp.data.x, d, opts.realisations, opts.features, derive(opts.seed, stream::REALISATION, 0));
     let values = real.at(&gp.f, kernel, mean, &small_x);

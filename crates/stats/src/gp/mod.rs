@@ -61,4 +61,4 @@ pub use model::{Gp, GpData, GpError, Hyperparameters, Likelihood, Mean};
 pub use predict::{Posterior, Prediction};
 pub use reach::{Reach, ReachOptions, candidates, candidates_in, reach, reach_in};
 pub use select::{Candidate, Selection, select_model};
-pub use sobol::{IntervalRule, Marginal, SobolGp, SobolOptions, sobol};
+pub use sobol::{IntervalRule, Marginal, PointMap, SobolGp, SobolOptions, sobol};

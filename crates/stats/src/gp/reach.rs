@@ -37,11 +37,11 @@ use super::model::Gp;
 use super::pathwise::Realisations;
 use super::random::{below, derive, rng, stream, uniform_open};
 use crate::normal;
-use super::sobol::Marginal;
+use super::sobol::{Marginal, PointMap};
 
 /// How to search for a target.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ReachOptions {
+pub struct ReachOptions<'a> {
     /// Candidate points drawn from the inputs' laws. Default 4096.
     pub candidates: usize,
     /// Posterior realisations behind the intervals and `p_somewhere`. Default 200.
@@ -52,11 +52,15 @@ pub struct ReachOptions {
     pub level: f64,
     /// Seed of every draw.
     pub seed: u64,
+    /// What the model does to a drawn point before it runs it: candidates, the compass search's
+    /// trials and so `best_x` and `region` are moved points, settings the model runs. Default
+    /// the identity.
+    pub point_map: PointMap<'a>,
 }
 
-impl Default for ReachOptions {
+impl Default for ReachOptions<'_> {
     fn default() -> Self {
-        ReachOptions { candidates: 4096, realisations: 200, features: 300, level: 0.95, seed: 0 }
+        ReachOptions { candidates: 4096, realisations: 200, features: 300, level: 0.95, seed: 0, point_map: PointMap::default() }
     }
 }
 
@@ -91,8 +95,8 @@ pub fn candidates(marginals: &[Marginal], opts: &ReachOptions) -> Vec<f64> {
 }
 
 /// The candidate points of [`reach_in`]: `opts.candidates` draws from the inputs' laws
-/// restricted to the box `bounds` (per input `(lo, hi)` in unit-cube coordinates), by rejection.
-/// Panics when a million draws in a row fall outside (a box the laws give no weight to).
+/// restricted to the box `bounds` (per input `(lo, hi)` in unit-cube coordinates), by rejection,
+/// each then moved by `opts.point_map`. Panics when a million draws in a row fall outside (a box the laws give no weight to).
 pub fn candidates_in(marginals: &[Marginal], bounds: &[(f64, f64)], opts: &ReachOptions) -> Vec<f64> {
     assert_eq!(bounds.len(), marginals.len(), "one bound per input");
     let mut r = rng(derive(opts.seed, stream::DESIGN, 0));
@@ -104,6 +108,7 @@ pub fn candidates_in(marginals: &[Marginal], bounds: &[(f64, f64)], opts: &Reach
             *p = f(uniform_open(&mut r));
         }
         if point.iter().zip(bounds).all(|(p, (lo, hi))| lo <= p && p <= hi) {
+            opts.point_map.apply(&mut point, marginals.len());
             out.extend_from_slice(&point);
             misses = 0;
         } else {
@@ -129,7 +134,7 @@ pub fn reach_in(gp: &Gp, marginals: &[Marginal], bounds: &[(f64, f64)], targets:
     let x = candidates_in(marginals, bounds, opts);
     let mean = gp.predict_mean(&x);
     let first = (0..mean.len()).max_by(|&a, &b| mean[a].total_cmp(&mean[b])).expect("candidates");
-    let (best_x, best) = climb(gp, x[first * d..(first + 1) * d].to_vec(), mean[first], bounds);
+    let (best_x, best) = climb(gp, x[first * d..(first + 1) * d].to_vec(), mean[first], bounds, opts.point_map);
 
     let (kernel, basis) = (gp.data.kernel, gp.data.mean);
     let (ym, ys) = (gp.data.y_mean, gp.data.y_sd);
@@ -182,12 +187,13 @@ pub fn reach_in(gp: &Gp, marginals: &[Marginal], bounds: &[(f64, f64)], targets:
         .collect()
 }
 
-/// Compass search for a larger posterior mean from `x` (value `value`), inside `bounds`.
-fn climb(gp: &Gp, mut x: Vec<f64>, mut value: f64, bounds: &[(f64, f64)]) -> (Vec<f64>, f64) {
+/// Compass search for a larger posterior mean from `x` (value `value`), inside `bounds`, over
+/// points moved by `map`.
+fn climb(gp: &Gp, mut x: Vec<f64>, mut value: f64, bounds: &[(f64, f64)], map: PointMap) -> (Vec<f64>, f64) {
     let d = x.len();
     let mut step = 0.1;
     while step >= SMALLEST_STEP {
-        let trials: Vec<f64> = (0..2 * d)
+        let mut trials: Vec<f64> = (0..2 * d)
             .flat_map(|k| {
                 let mut p = x.clone();
                 let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
@@ -196,6 +202,7 @@ fn climb(gp: &Gp, mut x: Vec<f64>, mut value: f64, bounds: &[(f64, f64)]) -> (Ve
                 p
             })
             .collect();
+        map.apply(&mut trials, d);
         let m = gp.predict_mean(&trials);
         let k = (0..m.len()).max_by(|&a, &b| m[a].total_cmp(&m[b])).expect("2d trials");
         if m[k] > value {

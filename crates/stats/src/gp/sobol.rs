@@ -61,6 +61,40 @@ use super::random::{below, derive, rng, stream, uniform_open};
 /// composed with the caller's scaling.
 pub type Marginal<'a> = &'a dyn Fn(f64) -> f64;
 
+/// A map the model applies to each drawn point before it runs it, in unit-cube coordinates: a
+/// plan that clamps one input by another (`dynamic <= static`) runs `f(map(x))`, never `f` at a
+/// point the map moves. The indices, main effects and reach are then those of `f(map(x))` over
+/// the laws of `x`. `None` is the identity.
+#[derive(Clone, Copy, Default)]
+pub struct PointMap<'a>(pub Option<&'a (dyn Fn(&mut [f64]) + Sync)>);
+
+impl PointMap<'_> {
+    /// Applies the map to each row of `x` (row-major, `d` columns).
+    pub fn apply(&self, x: &mut [f64], d: usize) {
+        if let Some(f) = self.0 {
+            for row in x.chunks_mut(d) {
+                f(row);
+            }
+        }
+    }
+}
+
+impl std::fmt::Debug for PointMap<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() { "PointMap(mapped)" } else { "PointMap(identity)" })
+    }
+}
+
+impl PartialEq for PointMap<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        match (self.0, other.0) {
+            (None, None) => true,
+            (Some(a), Some(b)) => std::ptr::addr_eq(a, b),
+            _ => false,
+        }
+    }
+}
+
 /// How the replicates become an interval.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum IntervalRule {
@@ -74,7 +108,7 @@ pub enum IntervalRule {
 
 /// How to compute the indices and their intervals.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SobolOptions {
+pub struct SobolOptions<'a> {
     /// Base samples `N` of the design on the mean function (point values). Default 16384.
     pub base_samples: usize,
     /// Base samples of each refit's design for its realisations. Default 256.
@@ -94,9 +128,11 @@ pub struct SobolOptions {
     pub rule: IntervalRule,
     /// Seed of every draw.
     pub seed: u64,
+    /// What the model does to a drawn point before it runs it. Default the identity.
+    pub point_map: PointMap<'a>,
 }
 
-impl Default for SobolOptions {
+impl Default for SobolOptions<'_> {
     fn default() -> Self {
         SobolOptions {
             base_samples: 16384,
@@ -108,6 +144,7 @@ impl Default for SobolOptions {
             level: 0.95,
             rule: IntervalRule::Symmetric,
             seed: 0,
+            point_map: PointMap::default(),
         }
     }
 }
@@ -136,8 +173,8 @@ pub(crate) struct PickFreeze {
 }
 
 /// The pick-freeze design of `n` base samples: rows `A` (n), `B` (n), then `AB_i` (n each),
-/// row-major in the unit-cube coordinates given by `marginals`.
-pub(crate) fn pick_freeze_design(n: usize, marginals: &[Marginal], seed: u64) -> Vec<f64> {
+/// row-major in the unit-cube coordinates given by `marginals`, each row then moved by `map`.
+pub(crate) fn pick_freeze_design(n: usize, marginals: &[Marginal], map: PointMap, seed: u64) -> Vec<f64> {
     let d = marginals.len();
     let mut r = rng(seed);
     let mut u = vec![0.0; 2 * n * d];
@@ -146,6 +183,7 @@ pub(crate) fn pick_freeze_design(n: usize, marginals: &[Marginal], seed: u64) ->
     }
     let (a, b) = u.split_at(n * d);
     let mut x = Vec::with_capacity(n * d * (d + 2));
+    let point_map = map;
     let map = |row: &[f64], out: &mut Vec<f64>| out.extend(row.iter().zip(marginals).map(|(v, m)| m(*v)));
     for row in a.chunks(d) {
         map(row, &mut x);
@@ -160,6 +198,7 @@ pub(crate) fn pick_freeze_design(n: usize, marginals: &[Marginal], seed: u64) ->
             map(&row, &mut x);
         }
     }
+    point_map.apply(&mut x, d);
     x
 }
 
@@ -206,7 +245,7 @@ pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
     let (kernel, mean) = (gp.data.kernel, gp.data.mean);
     let y_var = gp.data.y_sd * gp.data.y_sd;
     let nb = opts.base_samples;
-    let big_x = pick_freeze_design(nb, marginals, derive(opts.seed, stream::DESIGN, 0));
+    let big_x = pick_freeze_design(nb, marginals, opts.point_map, derive(opts.seed, stream::DESIGN, 0));
     let big_f = gp.f.mean_std(kernel, mean, &big_x, d);
     drop(big_x);
     let point = pick_freeze(&big_f, nb, d, None);
@@ -223,7 +262,7 @@ pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
     let ns = opts.realisation_samples;
     for (b, set) in sets.iter().enumerate() {
         let b = b as u64;
-        let x = pick_freeze_design(ns, marginals, derive(opts.seed, stream::DESIGN, b + 1));
+        let x = pick_freeze_design(ns, marginals, opts.point_map, derive(opts.seed, stream::DESIGN, b + 1));
         let base = pick_freeze(&gp.f.mean_std(kernel, mean, &x, d), ns, d, None);
         let mut r = rng(derive(opts.seed, stream::REALISATION, b));
         let real = Realisations::draw_shared(set, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut r);
