@@ -12,6 +12,7 @@
 #[path = "gp_common/mod.rs"]
 mod common;
 
+use nalgebra::DMatrix;
 use uq_stats::gp::{FitOptions, Gp, Kernel};
 
 const R: u64 = 200;
@@ -24,12 +25,13 @@ struct Coverage {
     mean_estimate: f64,
 }
 
-fn coverage(n: usize, d: usize, sd: f64, repeats: u64, opts: FitOptions, seed: u64, f: impl Fn(&[f64]) -> f64) -> Coverage {
+/// Coverage over `repeats` data sets, each `n` Latin-hypercube runs of `f(x, repeat) + sd e`.
+fn coverage(n: usize, d: usize, sd: f64, repeats: u64, opts: FitOptions, seed: u64, f: impl Fn(&[f64], u64) -> Vec<f64>) -> Coverage {
     let (mut covered, mut widths, mut est) = (0, 0.0, vec![]);
     for s in 0..repeats {
         let x = common::latin_hypercube(n, d, seed + 2 * s);
         let z = common::normals(n, seed + 2 * s + 1);
-        let y: Vec<f64> = x.chunks(d).zip(&z).map(|(r, e)| f(r) + sd * e).collect();
+        let y: Vec<f64> = f(&x, s).iter().zip(&z).map(|(f, e)| f + sd * e).collect();
         let gp = Gp::fit(&x, &y, d, &FitOptions { seed: s, ..opts }).unwrap();
         let (lo, hi) = gp.noise_sd_interval(0.95);
         assert!(lo < gp.noise_sd() && gp.noise_sd() < hi, "({lo}, {hi}) around {}", gp.noise_sd());
@@ -60,8 +62,31 @@ fn check(name: &str, c: &Coverage, sd: f64) {
 fn noise_interval_covers_on_a_plane() {
     // smooth: a plane in three inputs, 100 runs, noise sd 0.3 against a signal sd of ~1
     let sd = 0.3;
-    let c = coverage(100, 3, sd, R, FitOptions::default(), 10_000, |r| 1.0 + 2.0 * r[0] - r[1] + 0.5 * r[2]);
+    let c = coverage(100, 3, sd, R, FitOptions::default(), 10_000, |x, _| x.chunks(3).map(|r| 1.0 + 2.0 * r[0] - r[1] + 0.5 * r[2]).collect());
     check("plane, 100 runs", &c, sd);
+}
+
+/// A draw of a zero-mean Matérn 5/2 process with unit variance and length scale `ls` in every
+/// input at the rows of `x`, exactly (Cholesky of its covariance), from seed `seed`.
+fn prior_draw(x: &[f64], d: usize, ls: f64, seed: u64) -> Vec<f64> {
+    let n = x.len() / d;
+    let k = DMatrix::from_fn(n, n, |i, j| {
+        let r2: f64 = (0..d).map(|a| ((x[i * d + a] - x[j * d + a]) / ls).powi(2)).sum();
+        Kernel::Matern52.correlation(r2) + if i == j { 1e-10 } else { 0.0 }
+    });
+    let l = k.cholesky().expect("a covariance with jitter").unpack();
+    (l * nalgebra::DVector::from_vec(common::normals(n, seed))).as_slice().to_vec()
+}
+
+#[test]
+fn noise_interval_covers_on_a_rough_response_of_the_kernels_family() {
+    // rough: a fresh draw of a Matérn 5/2 process (sd 1, length scale 0.2 in each of three
+    // inputs: some 5 wiggles along each side of the cube) in every repeat, 200 runs, noise sd
+    // 0.3. The fitted kernel is the response's family, so the interval's premise holds; where it
+    // does not, as on Ishigami below, the noise sd takes up the misfit.
+    let sd = 0.3;
+    let c = coverage(200, 3, sd, R, FitOptions::default(), 30_000, |x, s| prior_draw(x, 3, 0.2, 40_000 + s));
+    check("Matérn 5/2 draw, length scale 0.2, 200 runs", &c, sd);
 }
 
 // Rough: Ishigami (sd 3.7) with noise sd 0.7 at 300 runs, the squared exponential kernel (the
@@ -76,6 +101,6 @@ fn noise_interval_covers_on_a_plane() {
 fn noise_interval_covers_on_noisy_ishigami() {
     let sd = 0.7;
     let opts = FitOptions { kernel: Kernel::SquaredExponential, ..FitOptions::default() };
-    let c = coverage(300, 3, sd, R, opts, 20_000, common::ishigami);
+    let c = coverage(300, 3, sd, R, opts, 20_000, |x, _| x.chunks(3).map(common::ishigami).collect());
     check("Ishigami, 300 runs, squared exponential", &c, sd);
 }
