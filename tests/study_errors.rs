@@ -142,6 +142,20 @@ fn restitution_above_one_is_refused() {
 }
 
 #[test]
+fn a_choice_takes_one_of_its_indices() {
+    refused("errors-law-fixed", &repose("pp.rolling_law = 2"), &["inputs.pp.rolling_law.value", "2 is not a choice of pp.rolling_law; allowed: 0 (epsd), 1 (sds)"]);
+    refused("errors-law-values", &repose(r#"pw.rolling_law = { dist = "values", values = [0, 0.5] }"#), &["inputs.pw.rolling_law.values", "0.5 is not a choice"]);
+    refused(
+        "errors-law-uniform",
+        &repose(r#"pp.rolling_law = { dist = "uniform", low = 0.0, high = 1.0 }"#),
+        &["inputs.pp.rolling_law.dist", "a choice (0 (epsd), 1 (sds))", "dist = \"values\""],
+    );
+    let root = scratch("errors-law-good");
+    write(&root, "study.toml", &repose(r#"pp.rolling_law = { dist = "values", values = [0, 1] }"#));
+    uq_ok(&root, &["plan", "study.toml"]);
+}
+
+#[test]
 fn saltelli_n_must_be_a_power_of_two() {
     let text = GOOD.replace("kind = \"mc\"\nn = 8", "kind = \"saltelli\"\nn = 1000");
     refused("errors-saltelli-n", &text, &["design.n", "power of two", "512 or 1024", "(line 8)"]);

@@ -95,6 +95,8 @@ impl PhysicalRange {
             PhysicalRange { lo: 0.0, lo_open: true, hi: 1.0, hi_open: false }
         } else if leaf.ends_with("friction_deg") {
             PhysicalRange { lo: 0.0, lo_open: false, hi: 90.0, hi_open: true }
+        } else if let Some(c) = uq_scene::fields::choices(leaf) {
+            PhysicalRange { lo: 0.0, lo_open: false, hi: (c.len() - 1) as f64, hi_open: false }
         } else if leaf == "rolling_friction" || leaf == "rolling_damping" {
             PhysicalRange { lo: 0.0, lo_open: false, hi: 1.0, hi_open: false }
         } else if leaf == "delay_s" || leaf == "noise_sd" {
@@ -148,6 +150,26 @@ impl Input {
                 Err(InputError::new(field(f), format!("{x} is outside the physical range of {name}, {range}")))
             }
         };
+        if let Some(choices) = uq_scene::fields::choices(name.rsplit('.').next().unwrap_or(name)) {
+            let listed: Vec<String> = choices.iter().enumerate().map(|(i, c)| format!("{i} ({c})")).collect();
+            let index = |f: &str, x: f64| {
+                if x.fract() == 0.0 && x >= 0.0 && (x as usize) < choices.len() {
+                    Ok(())
+                } else {
+                    Err(InputError::new(field(f), format!("{x} is not a choice of {name}; allowed: {}", listed.join(", "))))
+                }
+            };
+            match &dist {
+                Dist::Fixed { value } => index("value", *value)?,
+                Dist::Values { values } => values.iter().try_for_each(|v| index("values", *v))?,
+                _ => {
+                    return Err(InputError::new(
+                        field("dist"),
+                        format!("{name} is a choice ({}): give it a fixed index or dist = \"values\"", listed.join(", ")),
+                    ));
+                }
+            }
+        }
         match &dist {
             Dist::Fixed { value } => in_range("value", *value)?,
             Dist::Uniform { low, high } => {

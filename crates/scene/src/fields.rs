@@ -88,6 +88,12 @@ impl SceneConfig {
 /// is also its index in the list (the rolling law: 0 is `"epsd"`, 1 is `"sds"`).
 const CHOICES: &[(&str, &[&str])] = &[("rolling_law", &["epsd", "sds"])];
 
+/// The choices of a field named by its last part (`rolling_law`), in index order; `None` for a
+/// field that is not a choice.
+pub fn choices(leaf: &str) -> Option<&'static [&'static str]> {
+    CHOICES.iter().find(|(name, _)| *name == leaf).map(|(_, c)| *c)
+}
+
 fn choices_of(old: &Value) -> Option<&'static [&'static str]> {
     let Value::String(s) = old else { return None };
     CHOICES.iter().map(|(_, c)| *c).find(|c| c.contains(&s.as_str()))
