@@ -19,6 +19,8 @@ struct Summary {
     worst: [f64; 6],
     worst_noise: f64,
     width: [f64; 6],
+    /// Each index's mean interval width over `2 z` times its estimate's sd over the repeats.
+    width_ratio: [f64; 6],
 }
 
 fn repeats(sd: f64) -> Summary {
@@ -27,7 +29,8 @@ fn repeats(sd: f64) -> Summary {
     let marginals: Vec<Marginal> = vec![&id; d];
     let exact: Vec<f64> = ISHIGAMI_S1.iter().chain(&ISHIGAMI_ST).copied().collect();
     let share = sd * sd / (sd * sd + V);
-    let mut s = Summary { covered: [0; 6], share_covered: 0, worst: [0.0; 6], worst_noise: 0.0, width: [0.0; 6] };
+    let mut s = Summary { covered: [0; 6], share_covered: 0, worst: [0.0; 6], worst_noise: 0.0, width: [0.0; 6], width_ratio: [0.0; 6] };
+    let mut values = vec![Vec::new(); 6];
     for r in 0..reps {
         let x = common::latin_hypercube(n, d, 100 + r);
         let z = common::normals(n, 200 + r);
@@ -39,17 +42,24 @@ fn repeats(sd: f64) -> Summary {
             s.covered[j] += usize::from(est[j].contains(exact[j]));
             s.worst[j] = s.worst[j].max((est[j].value - exact[j]).abs());
             s.width[j] += (est[j].hi - est[j].lo) / reps as f64;
+            values[j].push(est[j].value);
         }
         s.share_covered += usize::from(res.noise_share.contains(share));
         s.worst_noise = s.worst_noise.max((gp.noise_sd() / sd - 1.0).abs());
     }
+    for j in 0..6 {
+        let m = values[j].iter().sum::<f64>() / reps as f64;
+        let sd_j = (values[j].iter().map(|v| (v - m).powi(2)).sum::<f64>() / (reps - 1) as f64).sqrt();
+        s.width_ratio[j] = s.width[j] / (2.0 * 1.959_964 * sd_j);
+    }
     eprintln!(
         "noise sd {sd}: covered (S1_1 S1_2 S1_3 ST_1 ST_2 ST_3) {:?}/20, noise share {}/20; worst error {:.3?}; \
-         mean width {:.3?}; worst noise sd error {:.1} %",
+         mean width {:.3?} ({:.2?} of 2 z sd over the repeats); worst noise sd error {:.1} %",
         s.covered,
         s.share_covered,
         s.worst,
         s.width,
+        s.width_ratio,
         100.0 * s.worst_noise
     );
     s
