@@ -24,6 +24,10 @@ struct Summary {
 }
 
 fn repeats(sd: f64) -> Summary {
+    repeats_with(sd, SobolOptions::default())
+}
+
+fn repeats_with(sd: f64, opts: SobolOptions) -> Summary {
     let (n, d, reps) = (400, 3, 20);
     let id = |u: f64| u;
     let marginals: Vec<Marginal> = vec![&id; d];
@@ -36,7 +40,7 @@ fn repeats(sd: f64) -> Summary {
         let z = common::normals(n, 200 + r);
         let y: Vec<f64> = x.chunks(d).zip(&z).map(|(p, e)| common::ishigami(p) + sd * e).collect();
         let gp = Gp::fit(&x, &y, d, &Default::default()).unwrap();
-        let res = sobol(&gp, &marginals, &SobolOptions { seed: r, ..Default::default() });
+        let res = sobol(&gp, &marginals, &SobolOptions { seed: r, ..opts });
         let est: Vec<Estimate> = res.s1.iter().chain(&res.st).copied().collect();
         for j in 0..6 {
             s.covered[j] += usize::from(est[j].contains(exact[j]));
@@ -98,4 +102,20 @@ fn noisy_ishigami_noise_sd_10() {
     // measured: 20 of 20 for all six, 19 of 20 for the noise share
     assert!(s.covered.iter().all(|&c| c >= 17), "{:?}", s.covered);
     assert!(s.share_covered >= 16, "{}", s.share_covered);
+}
+
+// What widens the intervals beyond the estimates' spread (docs/statistics.md): the same 20 data
+// sets at noise sd 0.5 with no refits and the percentile rule, then 30 refits and the
+// percentile rule, then the defaults (30 refits, symmetric). Each step must widen every index's
+// interval; the ratios are printed for the docs.
+#[test]
+#[ignore = "a measurement of what widens the Sobol intervals, about 6 min: run with --ignored --nocapture"]
+fn what_widens_the_intervals() {
+    use uq_stats::gp::IntervalRule;
+    let bare = repeats_with(0.5, SobolOptions { refits: 0, rule: IntervalRule::Percentile, ..SobolOptions::default() });
+    let refits = repeats_with(0.5, SobolOptions { rule: IntervalRule::Percentile, ..SobolOptions::default() });
+    let default = repeats_with(0.5, SobolOptions::default());
+    for j in 0..6 {
+        assert!(bare.width[j] < refits.width[j] && refits.width[j] <= default.width[j], "index {j}: {} {} {}", bare.width[j], refits.width[j], default.width[j]);
+    }
 }
