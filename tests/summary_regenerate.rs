@@ -89,7 +89,7 @@ fn assert_same_numbers(a: &Path, b: &Path) {
 /// corner, the default scene's time-step and stiffness sweeps, and the rolling damping sweep.
 #[test]
 fn the_committed_summaries_are_regenerated_from_their_rows() {
-    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "table2/nested", "discharge-chaos-quick", "rolling-lipfree", "rolling-calibration", "numerics-dt-reduced", "numerics-stiffness-reduced", "numerics-rest-reduced", "table2/placement-sleep", "numerics-sleep-reduced", "apparatus/width", "numerics-dt", "numerics-stiffness", "apparatus/lhs", "apparatus/corner", "rolling-damping", "rolling-damping-sds"] {
+    for folder in ["table2/placement", "table2/parameters", "table2/nested-quick", "table2/nested", "discharge-chaos-quick", "rolling-lipfree", "rolling-calibration", "numerics-dt-reduced", "numerics-stiffness-reduced", "numerics-rest-reduced", "table2/placement-sleep", "numerics-sleep-reduced", "apparatus/width", "numerics-dt", "numerics-stiffness", "apparatus/lhs", "apparatus/corner", "rolling-damping", "rolling-damping-sds", "rolling-sds-reach"] {
         regenerates(folder);
     }
 }
