@@ -1,0 +1,148 @@
+#!/usr/bin/env bash
+# uq's rolling resistance against LIGGGHTS (`rolling_friction epsd`) and LAMMPS (`rolling sds`):
+# one contact with a known answer, then the rolling-calibration scene against uq's committed rows.
+#
+#   scripts/compare-rolling.sh [--quick] [--mu-r "0.025 0.05"] [--eta-r "0.3"] [--placements N]
+#                              [--codes "lammps liggghts"] [--uq-sds DIR] [--out DIR]
+#
+# 1. One contact (scripts/peers/rolling_contact.py, decks rolling-contact-{lammps,liggghts}.in):
+#    a sphere spun on a held sphere under a fixed normal load; each peer's torque history against
+#    uq's law in closed form and stepped as the peer steps it. Exits 1 if a peer's torque departs
+#    from uq's law by more than 1e-9 of the limit torque.
+# 2. The scene: studies/scenes/repose-box.toml with the fixed inputs of studies/rolling-damping.toml
+#    (1200 spheres, taller fill, 12 s discharge, the table-2 materials, no rolling resistance on
+#    the walls). For each placement P (1..N), mu_r and eta_r: uq's initial placement of that
+#    placement's seed (`uq sim --seed`, the seed the study's rows record), then LAMMPS sds
+#    (scripts/peers/rolling-lammps.in) and LIGGGHTS epsd (rolling-liggghts.in), one at a time
+#    under `nice -n 10`, each until uq's rest rule holds (or uq's time limits). The angle is
+#    measured from the final state by studies/lammps/repose_angle.py (uq's estimator).
+# 3. The table (runs.tsv) puts each peer run beside uq's row of the same cell: uq epsd from
+#    results/rolling-damping (every cell; its eta_r = 0 cells are the sds law's as well) and uq sds
+#    from --uq-sds (default results/rolling-damping-sds) where that folder has the row.
+#
+# Resumable: a cell whose folder holds result.json is not run again; rerun the same command for
+# the missing cells (the table is remade from every finished cell). --out defaults to
+# results/rolling-peers (--quick: a fresh folder under /tmp).
+# --quick: 100 spheres and a few thousand steps per stage, mu_r 0.05 only: checks that every step
+# still runs (CI); its scene figures mean nothing (the one-contact check is the real one).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+PEERS=$ROOT/scripts/peers
+SCENE=$ROOT/studies/scenes/repose-box.toml
+STUDY=$ROOT/studies/rolling-damping.toml
+UQ=${UQ:-$ROOT/target/debug/uq}
+quick=0 mus="0.025 0.05" etas="0.3" nplace=1 codes="lammps liggghts" out="" uq_sds=$ROOT/results/rolling-damping-sds
+cmdline="scripts/compare-rolling.sh $*"
+while [ $# -gt 0 ]; do
+  case $1 in
+    --quick) quick=1 ;;
+    --mu-r) mus=$2; shift ;;
+    --eta-r) etas=$2; shift ;;
+    --placements) nplace=$2; shift ;;
+    --codes) codes=$2; shift ;;
+    --uq-sds) uq_sds=$2; shift ;;
+    --out) out=$2; shift ;;
+    *) echo "compare-rolling.sh: unknown argument $1 (allowed: --quick, --mu-r LIST, --eta-r LIST, --placements N, --codes LIST, --uq-sds DIR, --out DIR)" >&2; exit 2 ;;
+  esac
+  shift
+done
+[ -x "$UQ" ] || { echo "compare-rolling.sh: $UQ not found; run cargo build first (or set UQ=)" >&2; exit 2; }
+for bin in lmp liggghts; do
+  command -v $bin > /dev/null || { echo "compare-rolling.sh: $bin not found (Debian packages lammps, liggghts)" >&2; exit 2; }
+done
+for c in $codes; do
+  case $c in lammps|liggghts) ;; *) echo "compare-rolling.sh: --codes: $c is not lammps or liggghts" >&2; exit 2 ;; esac
+done
+if [ $quick = 1 ]; then
+  [ -n "$out" ] || out=$(mktemp -d /tmp/compare-rolling.XXXXXX)
+  mus=0.05 nplace=1
+  # Overrides in an order the scene's checks accept (rest.hold must fit in each time limit).
+  qsets=(--set particles.count=100 --set fill.top=0.08)
+  deck_over=(CHK=0.002 T_FILL_MAX=0.01 T_OPEN_MAX=0.01)
+else
+  out=${out:-$ROOT/results/rolling-peers}
+  qsets=()
+  deck_over=()
+fi
+mkdir -p "$out"
+echo "compare-rolling: results in $out"
+read -r -a sets <<< "$(python3 "$PEERS/rolling_peers.py" sets "$STUDY")"
+python3 "$PEERS/rolling_peers.py" scene "$SCENE" "$STUDY" "$out/scene.toml"
+epsd_dir=$ROOT/results/rolling-damping
+
+# ---- uq's placement of a placement index, and dt ----
+placement() {  # $1 = placement index: prints the folder holding its t = 0 snapshot
+  local p=$1 d=$out/placements/p$1
+  if [ ! -f "$d/placement.json" ]; then
+    local seed
+    seed=$(python3 "$PEERS/rolling_peers.py" seed "$UQ" "$epsd_dir" "$p")
+    mkdir -p "$d"
+    "$UQ" sim "$SCENE" --seed "$seed" --json "${sets[@]}" "${qsets[@]}" --set rest.check_interval=0.001 --set rest.hold=0.001 \
+      --set fill.time_limit=0.002 --vtk "$d/vtk" --vtk-every 1000 > "$d/placement.tmp" && mv "$d/placement.tmp" "$d/placement.json"
+    echo "$seed" > "$d/seed"
+  fi
+  echo "$d"
+}
+d1=$(placement 1)
+dt=$(python3 -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['dt_s']))" "$d1/placement.json")
+echo "dt = $dt s (uq's t_c/n_c)"
+
+# ---- 1. one contact ----
+echo "one contact: a sphere spun on a held sphere, fixed normal load (LAMMPS sds, LIGGGHTS epsd against uq)"
+python3 "$PEERS/rolling_contact.py" "$out/scene.toml" "$dt" "$out/one-contact" | tee "$out/one-contact.txt"
+python3 - "$out/one-contact/one-contact.tsv" <<'PY'
+import csv, sys
+bad = [r for r in csv.DictReader(open(sys.argv[1]), delimiter="\t") if float(r["max_dtorque_over_limit"]) > 1e-9]
+for r in bad:
+    print(f"compare-rolling: {r['peer']} {r['law']} mu_r {r['mu_r']} eta_r {r['eta_r']}: torque departs from uq's law by {r['max_dtorque_over_limit']} of the limit", file=sys.stderr)
+sys.exit(1 if bad else 0)
+PY
+
+# ---- 2. the scene, one peer run at a time ----
+floor_end=$(python3 -c "import sys,tomllib; b=tomllib.load(open(sys.argv[1],'rb'))['box']; print(b['length']+(b['lip_thickness'] if b['lip_height']>0 else 0))" "$out/scene.toml")
+for p in $(seq 1 "$nplace"); do
+  dp=$(placement "$p")
+  for mu in $mus; do
+    for eta in $etas; do
+      for code in $codes; do
+        d=$out/runs/$code-mu$mu-eta$eta-p$p
+        [ -f "$d/result.json" ] && continue
+        mkdir -p "$d"
+        types=1; [ $code = liggghts ] && types=2
+        python3 "$PEERS/peers.py" placement "$dp"/vtk/particles_00000.vtp "$d/placement.data" \
+          "$(python3 -c "import sys,tomllib; print(tomllib.load(open(sys.argv[1],'rb'))['particles']['density'])" "$out/scene.toml")" $types
+        [ $code = liggghts ] && python3 "$PEERS/peers.py" meshes "$out/scene.toml" "$d"
+        # The gate lifts until its lower edge clears the settled fill (uq's settled height, 0.26 m
+        # in every placement of the study, plus gate.clearance): 0.6 s at 0.5 m/s.
+        t_lift=0.6; [ $quick = 1 ] && t_lift=0.004
+        read -r -a vars <<< "$(python3 "$PEERS/rolling_peers.py" vars "$out/scene.toml" "$dt" "$mu" "$eta" $code $t_lift "${deck_over[@]}")"
+        bin=lmp; [ $code = liggghts ] && bin=liggghts
+        echo "$(date -u +%H:%M:%S) $code mu_r $mu eta_r $eta placement $p ..."
+        (cd "$d" && /usr/bin/time -f "%U %S %e" -o time nice -n 10 $bin -in "$PEERS/rolling-$code.in" "${vars[@]}" -log log > out.txt 2>&1)
+        st=not_settled; grep -q "^REST discharge ok" "$d/log" && st=ok
+        printf 'status = %s\nfloor_end = %s\n' "$st" "$floor_end" > "$d/status.txt"
+        python3 "$ROOT/studies/lammps/repose_angle.py" "$d/final.dump" "$d/status.txt" "$d/angle.json"
+        python3 "$PEERS/rolling_peers.py" result "$d" $code "$mu" "$eta" "$p" "$(cat "$dp/seed")" > "$d/result.tmp" && mv "$d/result.tmp" "$d/result.json"
+        cat "$d/result.json"
+      done
+    done
+  done
+done
+
+# ---- 3. the table and the summary ----
+python3 "$PEERS/rolling_peers.py" table "$UQ" "$out" "$epsd_dir" "$uq_sds" | tee "$out/runs.txt"
+{
+  echo "command: $cmdline"
+  echo "date: $(date -u '+%Y-%m-%d %H:%M UTC')"
+  echo "machine: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) vCPU (shared; the peers ran one at a time under nice -n 10)"
+  echo "peers: $(lmp -h | sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - //p' | head -1 | sed 's/^/LAMMPS /'); $(dpkg-query -W -f='LIGGGHTS ${Version}' liggghts 2>/dev/null || echo LIGGGHTS)"
+  echo "uq: $(git -C "$ROOT" rev-parse --short HEAD 2> /dev/null || echo "?") ($UQ); dt = $dt s"
+  [ $quick = 1 ] && echo "QUICK: 100 spheres, a few thousand steps: the scene's figures mean nothing"
+  echo
+  echo "== one contact (one-contact/one-contact.tsv) =="
+  cat "$out/one-contact.txt"
+  echo
+  echo "== the scene (runs.tsv) =="
+  cat "$out/runs.txt"
+} > "$out/summary.txt"
+echo "compare-rolling: $out/summary.txt"
