@@ -8,7 +8,8 @@
 # 1. One contact (scripts/peers/rolling_contact.py, decks rolling-contact-{lammps,liggghts}.in):
 #    a sphere spun on a held sphere under a fixed normal load; each peer's torque history against
 #    uq's law in closed form and stepped as the peer steps it. Exits 1 if a peer's torque departs
-#    from uq's law by more than 1e-9 of the limit torque.
+#    from uq's law by more than 1e-9 of the limit torque. Then the cases with a dashpot again at a
+#    tenth of the time step (one-contact-fine/): the closed form's difference shrinks with it.
 # 2. The scene: studies/scenes/repose-box.toml with the fixed inputs of studies/rolling-damping.toml
 #    (1200 spheres, taller fill, 12 s discharge, the table-2 materials, no rolling resistance on
 #    the walls). For each placement P (1..N), mu_r and eta_r: uq's initial placement of that
@@ -97,6 +98,12 @@ for r in bad:
     print(f"compare-rolling: {r['peer']} {r['law']} mu_r {r['mu_r']} eta_r {r['eta_r']}: torque departs from uq's law by {r['max_dtorque_over_limit']} of the limit", file=sys.stderr)
 sys.exit(1 if bad else 0)
 PY
+if [ $quick = 0 ]; then
+  # The same at a tenth of the step: the closed form's difference is the step's (first order).
+  dt_fine=$(python3 -c "import sys; print(repr(float(sys.argv[1]) / 10))" "$dt")
+  echo "one contact at dt = $dt_fine s"
+  python3 "$PEERS/rolling_contact.py" "$out/scene.toml" "$dt_fine" "$out/one-contact-fine" 0.025:0.3 0.05:0.3 | tee "$out/one-contact-fine.txt"
+fi
 
 # ---- 2. the scene, one peer run at a time ----
 floor_end=$(python3 -c "import sys,tomllib; b=tomllib.load(open(sys.argv[1],'rb'))['box']; print(b['length']+(b['lip_thickness'] if b['lip_height']>0 else 0))" "$out/scene.toml")
@@ -141,6 +148,11 @@ python3 "$PEERS/rolling_peers.py" table "$UQ" "$out" "$epsd_dir" "$uq_sds" | tee
   echo
   echo "== one contact (one-contact/one-contact.tsv) =="
   cat "$out/one-contact.txt"
+  if [ -f "$out/one-contact-fine.txt" ]; then
+    echo
+    echo "== one contact at a tenth of the step (one-contact-fine/one-contact.tsv) =="
+    cat "$out/one-contact-fine.txt"
+  fi
   echo
   echo "== the scene (runs.tsv) =="
   cat "$out/runs.txt"
