@@ -3,7 +3,7 @@
 # one contact with a known answer, then the rolling-calibration scene against uq's committed rows.
 #
 #   scripts/compare-rolling.sh [--quick] [--mu-r "0.025 0.05"] [--eta-r "0.3"] [--placements N]
-#                              [--codes "lammps liggghts"] [--uq-sds DIR] [--out DIR]
+#                              [--codes "lammps liggghts"] [--uq-sds DIR] [--uq-peer-friction] [--out DIR]
 #
 # 1. One contact (scripts/peers/rolling_contact.py, decks rolling-contact-{lammps,liggghts}.in):
 #    a sphere spun on a held sphere under a fixed normal load; each peer's torque history against
@@ -21,6 +21,9 @@
 #    results/rolling-damping (every cell; its eta_r = 0 cells are the sds law's as well) and uq sds
 #    from --uq-sds (default results/rolling-damping-sds) where that folder has the row.
 #
+# --uq-peer-friction: after the peer runs, uq again for each of their cells with the peers' single
+#    friction coefficient (dynamic friction = static, in the run's and the fill's materials) under
+#    that peer's law, from the same placement: uq as the peers see the materials (runs/uq1mu-*).
 # Resumable: a cell whose folder holds result.json is not run again; rerun the same command for
 # the missing cells (the table is remade from every finished cell). --out defaults to
 # results/rolling-peers (--quick: a fresh folder under /tmp).
@@ -32,7 +35,7 @@ PEERS=$ROOT/scripts/peers
 SCENE=$ROOT/studies/scenes/repose-box.toml
 STUDY=$ROOT/studies/rolling-damping.toml
 UQ=${UQ:-$ROOT/target/debug/uq}
-quick=0 mus="0.025 0.05" etas="0.3" nplace=1 codes="lammps liggghts" out="" uq_sds=$ROOT/results/rolling-damping-sds
+peer_friction=0 quick=0 mus="0.025 0.05" etas="0.3" nplace=1 codes="lammps liggghts" out="" uq_sds=$ROOT/results/rolling-damping-sds
 cmdline="scripts/compare-rolling.sh $*"
 while [ $# -gt 0 ]; do
   case $1 in
@@ -42,8 +45,9 @@ while [ $# -gt 0 ]; do
     --placements) nplace=$2; shift ;;
     --codes) codes=$2; shift ;;
     --uq-sds) uq_sds=$2; shift ;;
+    --uq-peer-friction) peer_friction=1 ;;
     --out) out=$2; shift ;;
-    *) echo "compare-rolling.sh: unknown argument $1 (allowed: --quick, --mu-r LIST, --eta-r LIST, --placements N, --codes LIST, --uq-sds DIR, --out DIR)" >&2; exit 2 ;;
+    *) echo "compare-rolling.sh: unknown argument $1 (allowed: --quick, --mu-r LIST, --eta-r LIST, --placements N, --codes LIST, --uq-sds DIR, --uq-peer-friction, --out DIR)" >&2; exit 2 ;;
   esac
   shift
 done
@@ -58,7 +62,7 @@ if [ $quick = 1 ]; then
   [ -n "$out" ] || out=$(mktemp -d /tmp/compare-rolling.XXXXXX)
   mus=0.05 nplace=1
   # Overrides in an order the scene's checks accept (rest.hold must fit in each time limit).
-  qsets=(--set particles.count=100 --set fill.top=0.08)
+  qsets=(--set particles.count=100 --set fill.top=0.08 --set rest.check_interval=0.002 --set rest.hold=0.01 --set fill.time_limit=0.05 --set discharge.time_limit=0.02)
   deck_over=(CHK=0.002 T_FILL_MAX=0.01 T_OPEN_MAX=0.01)
 else
   out=${out:-$ROOT/results/rolling-peers}
@@ -135,6 +139,33 @@ for p in $(seq 1 "$nplace"); do
     done
   done
 done
+
+# ---- uq with the peers' single friction coefficient, the same cells ----
+if [ $peer_friction = 1 ]; then
+  # The static coefficients of the run (the study's) are the fill's as well in this scene.
+  one_mu=$(python3 -c "
+import sys, tomllib
+s = tomllib.load(open(sys.argv[1], 'rb'))
+print(' '.join(f'--set {k}.dynamic_friction_deg={s[k][\"static_friction_deg\"]} --set fill.{k}.dynamic_friction_deg={s[k][\"static_friction_deg\"]}' for k in ('pp', 'pw')))" "$out/scene.toml")
+  for p in $(seq 1 "$nplace"); do
+    dp=$(placement "$p")
+    for mu in $mus; do
+      for eta in $etas; do
+        for code in $codes; do
+          law=sds; [ $code = liggghts ] && law=epsd
+          d=$out/runs/uq1mu-$law-mu$mu-eta$eta-p$p
+          [ -f "$d/result.json" ] && continue
+          mkdir -p "$d"
+          echo "$(date -u +%H:%M:%S) uq $law with one friction coefficient, mu_r $mu eta_r $eta placement $p ..."
+          # shellcheck disable=SC2086
+          /usr/bin/time -f "%U %S %e" -o "$d/time" nice -n 10 "$UQ" sim "$SCENE" --seed "$(cat "$dp/seed")" --json "${sets[@]}" "${qsets[@]}" \
+            --set pp.rolling_friction=$mu --set pp.rolling_damping=$eta --set pp.rolling_law=$law $one_mu > "$d/result.tmp"
+          mv "$d/result.tmp" "$d/result.json"
+        done
+      done
+    done
+  done
+fi
 
 # ---- 3. the table and the summary ----
 python3 "$PEERS/rolling_peers.py" table "$UQ" "$out" "$epsd_dir" "$uq_sds" | tee "$out/runs.txt"

@@ -18,6 +18,8 @@
                                               left, CPU s
   rolling_peers.py table UQ OUT EPSD_DIR SDS_DIR   OUT/runs.tsv: every finished peer run in
                                               OUT/runs beside uq's row of the same cell and law
+                                              (and uq's run with the peers' single friction
+                                              coefficient, OUT/runs/uq1mu-*, where there is one)
 
 The rolling constants follow docs/rolling.md: k_r = 2.25 k_n (mu_r r_eff)^2, C_r = 2 eta_r
 sqrt(I_r k_r); LAMMPS takes k_roll = k_r / r_eff^2, gamma_roll = C_r / r_eff^2, mu_roll = mu_r
@@ -171,12 +173,14 @@ def table(uq, out, epsd_dir, sds_dir):
 
     runs = []
     for d in sorted(glob.glob(os.path.join(out, "runs", "*", "result.json"))):
+        if os.path.basename(os.path.dirname(d)).startswith("uq1mu-"):
+            continue
         runs.append(json.load(open(d)))
     runs.sort(key=lambda r: (r["placement"], r["mu_r"], r["eta_r"], r["code"]))
     cols = ["code", "law", "mu_r", "eta_r", "placement", "status", "angle_deg", "uq_angle_deg", "diff_deg",
             "uq_row", "uq_status", "angle_fit_deg", "uq_angle_fit_deg", "n_in_box", "uq_n_in_box",
             "sim_settle_s", "uq_sim_settle_s", "sim_discharge_s", "uq_sim_discharge_s", "cpu_s", "uq_cpu_s",
-            "particle_steps", "uq_epsd_angle_deg", "seed_placement"]
+            "particle_steps", "uq_epsd_angle_deg", "uq1mu_angle_deg", "uq1mu_status", "uq1mu_cpu_s", "seed_placement"]
     lines = []
     for r in runs:
         # uq's row of the same law: epsd from the epsd sweep; sds from the sds sweep, except at
@@ -194,6 +198,12 @@ def table(uq, out, epsd_dir, sds_dir):
                    uq_status=g(u, "status"), uq_angle_fit_deg=g(u, "angle_fit_deg"), uq_n_in_box=g(u, "n_in_box"),
                    uq_sim_settle_s=g(u, "sim_settle_s"), uq_sim_discharge_s=g(u, "sim_discharge_s"), uq_cpu_s=g(u, "cpu_s"),
                    uq_epsd_angle_deg=g(e, "angle_deg"))
+        # uq with the peers' single friction coefficient, the same law and cell (--uq-peer-friction).
+        one = os.path.join(out, "runs", f"uq1mu-{r['law']}-mu{r['mu_r']}-eta{r['eta_r']}-p{r['placement']}")
+        if os.path.isfile(os.path.join(one, "result.json")):
+            o = json.load(open(os.path.join(one, "result.json")))
+            cpu = sum(map(float, open(os.path.join(one, "time")).read().split()[-3:-1]))
+            row.update(uq1mu_angle_deg=o.get("angle_deg"), uq1mu_status=o.get("status"), uq1mu_cpu_s=cpu)
         lines.append(row)
 
     def fmt(x):
@@ -210,7 +220,8 @@ def table(uq, out, epsd_dir, sds_dir):
         for row in lines:
             f.write("\t".join("-" if row.get(c) is None else str(row.get(c)) for c in cols) + "\n")
     show = ["code", "law", "mu_r", "eta_r", "placement", "status", "angle_deg", "uq_angle_deg", "diff_deg", "uq_row",
-            "n_in_box", "uq_n_in_box", "sim_discharge_s", "uq_sim_discharge_s", "cpu_s", "uq_cpu_s", "uq_epsd_angle_deg"]
+            "n_in_box", "uq_n_in_box", "sim_discharge_s", "uq_sim_discharge_s", "cpu_s", "uq_cpu_s", "uq_epsd_angle_deg",
+            "uq1mu_angle_deg"]
     table_rows = [[str(row[c]) if c in ("mu_r", "eta_r") else fmt(row.get(c)) for c in show] for row in lines]
     width = [max(len(x) for x in col) for col in zip(show, *table_rows)] if table_rows else [len(c) for c in show]
     for t in [show] + table_rows:
