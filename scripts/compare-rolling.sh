@@ -35,7 +35,7 @@ PEERS=$ROOT/scripts/peers
 SCENE=$ROOT/studies/scenes/repose-box.toml
 STUDY=$ROOT/studies/rolling-damping.toml
 UQ=${UQ:-$ROOT/target/debug/uq}
-peer_friction=0 quick=0 mus="0.025 0.05" etas="0.3" nplace=1 codes="lammps liggghts" out="" uq_sds=$ROOT/results/rolling-damping-sds
+failed=0 peer_friction=0 quick=0 mus="0.025 0.05" etas="0.3" nplace=1 codes="lammps liggghts" out="" uq_sds=$ROOT/results/rolling-damping-sds
 cmdline="scripts/compare-rolling.sh $*"
 while [ $# -gt 0 ]; do
   case $1 in
@@ -120,16 +120,24 @@ for p in $(seq 1 "$nplace"); do
         [ -f "$d/result.json" ] && continue
         mkdir -p "$d"
         types=1; [ $code = liggghts ] && types=2
-        python3 "$PEERS/peers.py" placement "$dp"/vtk/particles_00000.vtp "$d/placement.data" \
-          "$(python3 -c "import sys,tomllib; print(tomllib.load(open(sys.argv[1],'rb'))['particles']['density'])" "$out/scene.toml")" $types
-        [ $code = liggghts ] && python3 "$PEERS/peers.py" meshes "$out/scene.toml" "$d"
         # The gate lifts until its lower edge clears the settled fill (uq's settled height, 0.26 m
         # in every placement of the study, plus gate.clearance): 0.6 s at 0.5 m/s.
         t_lift=0.6; [ $quick = 1 ] && t_lift=0.004
+        # The domain holds the lifted gate (its top at the wall height plus the lift): LIGGGHTS
+        # stops when a mesh leaves it.
+        zhi=$(python3 -c "import sys,tomllib; s=tomllib.load(open(sys.argv[1],'rb')); print(s['box']['wall_height'] + float(sys.argv[2]) * s['gate']['speed'] + 0.05)" "$out/scene.toml" $t_lift)
+        python3 "$PEERS/peers.py" placement "$dp"/vtk/particles_00000.vtp "$d/placement.data" \
+          "$(python3 -c "import sys,tomllib; print(tomllib.load(open(sys.argv[1],'rb'))['particles']['density'])" "$out/scene.toml")" $types "$zhi"
+        [ $code = liggghts ] && python3 "$PEERS/peers.py" meshes "$out/scene.toml" "$d"
         read -r -a vars <<< "$(python3 "$PEERS/rolling_peers.py" vars "$out/scene.toml" "$dt" "$mu" "$eta" $code $t_lift "${deck_over[@]}")"
         bin=lmp; [ $code = liggghts ] && bin=liggghts
         echo "$(date -u +%H:%M:%S) $code mu_r $mu eta_r $eta placement $p ..."
-        (cd "$d" && /usr/bin/time -f "%U %S %e" -o time nice -n 10 $bin -in "$PEERS/rolling-$code.in" "${vars[@]}" -log log > out.txt 2>&1)
+        if ! (cd "$d" && /usr/bin/time -f "%U %S %e" -o time nice -n 10 $bin -in "$PEERS/rolling-$code.in" "${vars[@]}" -log log > out.txt 2>&1); then
+          # Left without result.json: a rerun tries the cell again; the other cells go on.
+          echo "compare-rolling: $code failed in $d: $(grep -m1 ERROR "$d/out.txt" || tail -1 "$d/out.txt")" >&2
+          failed=1
+          continue
+        fi
         st=not_settled; grep -q "^REST discharge ok" "$d/log" && st=ok
         printf 'status = %s\nfloor_end = %s\n' "$st" "$floor_end" > "$d/status.txt"
         python3 "$ROOT/studies/lammps/repose_angle.py" "$d/final.dump" "$d/status.txt" "$d/angle.json"
@@ -189,3 +197,4 @@ python3 "$PEERS/rolling_peers.py" table "$UQ" "$out" "$epsd_dir" "$uq_sds" | tee
   cat "$out/runs.txt"
 } > "$out/summary.txt"
 echo "compare-rolling: $out/summary.txt"
+[ $failed = 0 ] || { echo "compare-rolling: a peer run failed (above); rerun the command for its cell" >&2; exit 1; }

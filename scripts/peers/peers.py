@@ -3,8 +3,10 @@
 
   peers.py vars SCENE.toml DT         the peers' -var arguments for a scene and uq's dt
   peers.py collision SCENE.toml DT    the same for the two-sphere collision decks (pp contact)
-  peers.py placement PARTICLES.vtp OUT.data RHO TYPES  uq's initial placement (its t = 0 snapshot) as a
-                                      LAMMPS/LIGGGHTS data file (atom_style sphere / granular)
+  peers.py placement PARTICLES.vtp OUT.data RHO TYPES [ZHI]  uq's initial placement (its t = 0 snapshot)
+                                      as a LAMMPS/LIGGGHTS data file (atom_style sphere / granular);
+                                      ZHI the domain's top (default 0.62 m: LIGGGHTS loses a mesh,
+                                      the lifted gate, that leaves it)
   peers.py meshes SCENE.toml DIR      the walls as ASCII STL files for LIGGGHTS (floor, back,
                                       front, rear, gate: rectangles as uq's; lip: a closed box)
   peers.py loop LOG                   "particle_steps loop_seconds" from a LAMMPS-style log (thermo: step time atoms)
@@ -71,7 +73,7 @@ def load(path):
         return tomllib.load(f)
 
 
-def placement(vtp, out, rho, types):
+def placement(vtp, out, rho, types, zhi=0.62):
     text = open(vtp).read()
 
     def array(name):
@@ -82,7 +84,7 @@ def placement(vtp, out, rho, types):
     n = len(radius)
     lines = ["uq initial placement", "", f"{n} atoms", f"{types} atom types", "",
              # Below z = -2 r a particle leaves the domain: the decks drop it (lost ignore).
-             "-0.01 0.40 xlo xhi", "-0.005 0.03 ylo yhi", f"{-4 * radius[0]:.17g} 0.62 zlo zhi", "", "Atoms # sphere", ""]
+             "-0.01 0.40 xlo xhi", "-0.005 0.03 ylo yhi", f"{-4 * radius[0]:.17g} {zhi!r} zlo zhi", "", "Atoms # sphere", ""]
     for i in range(n):
         x, y, z = pts[3 * i: 3 * i + 3]
         lines.append(f"{i + 1} 1 {2 * radius[i]:.17g} {rho:.17g} {x:.17g} {y:.17g} {z:.17g}")
@@ -139,7 +141,7 @@ if __name__ == "__main__":
         c = {k: v[k + "_PP"] for k in ("KN", "KT", "GN", "MU")} | {k: v[k] for k in ("DT", "R", "RHO")}
         print(" ".join(f"-var {k} {x!r}" for k, x in c.items()))
     elif cmd == "placement":
-        placement(sys.argv[2], sys.argv[3], float(sys.argv[4]), int(sys.argv[5]))
+        placement(sys.argv[2], sys.argv[3], float(sys.argv[4]), int(sys.argv[5]), *map(float, sys.argv[6:7]))
     elif cmd == "meshes":
         meshes(sys.argv[2], sys.argv[3])
     elif cmd == "loop":
