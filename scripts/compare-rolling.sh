@@ -4,6 +4,7 @@
 #
 #   scripts/compare-rolling.sh [--quick] [--mu-r "0.025 0.05"] [--eta-r "0.3"] [--placements N]
 #                              [--codes "lammps liggghts"] [--uq-sds DIR] [--uq-peer-friction] [--out DIR]
+#                              [--no-runs]
 #
 # 1. One contact (scripts/peers/rolling_contact.py, decks rolling-contact-{lammps,liggghts}.in):
 #    a sphere spun on a held sphere under a fixed normal load; each peer's torque history against
@@ -24,6 +25,7 @@
 # --uq-peer-friction: after the peer runs, uq again for each of their cells with the peers' single
 #    friction coefficient (dynamic friction = static, in the run's and the fill's materials) under
 #    that peer's law, from the same placement: uq as the peers see the materials (runs/uq1mu-*).
+# --no-runs: the one-contact check, then the table and summary from the cells already run.
 # Resumable: a cell whose folder holds result.json is not run again; rerun the same command for
 # the missing cells (the table is remade from every finished cell). --out defaults to
 # results/rolling-peers (--quick: a fresh folder under /tmp).
@@ -35,7 +37,7 @@ PEERS=$ROOT/scripts/peers
 SCENE=$ROOT/studies/scenes/repose-box.toml
 STUDY=$ROOT/studies/rolling-damping.toml
 UQ=${UQ:-$ROOT/target/debug/uq}
-failed=0 peer_friction=0 quick=0 mus="0.025 0.05" etas="0.3" nplace=1 codes="lammps liggghts" out="" uq_sds=$ROOT/results/rolling-damping-sds
+runs=1 failed=0 peer_friction=0 quick=0 mus="0.025 0.05" etas="0.3" nplace=1 codes="lammps liggghts" out="" uq_sds=$ROOT/results/rolling-damping-sds
 cmdline="scripts/compare-rolling.sh $*"
 while [ $# -gt 0 ]; do
   case $1 in
@@ -46,8 +48,9 @@ while [ $# -gt 0 ]; do
     --codes) codes=$2; shift ;;
     --uq-sds) uq_sds=$2; shift ;;
     --uq-peer-friction) peer_friction=1 ;;
+    --no-runs) runs=0 ;;
     --out) out=$2; shift ;;
-    *) echo "compare-rolling.sh: unknown argument $1 (allowed: --quick, --mu-r LIST, --eta-r LIST, --placements N, --codes LIST, --uq-sds DIR, --uq-peer-friction, --out DIR)" >&2; exit 2 ;;
+    *) echo "compare-rolling.sh: unknown argument $1 (allowed: --quick, --mu-r LIST, --eta-r LIST, --placements N, --codes LIST, --uq-sds DIR, --uq-peer-friction, --out DIR, --no-runs)" >&2; exit 2 ;;
   esac
   shift
 done
@@ -118,7 +121,9 @@ for p in $(seq 1 "$nplace"); do
       for code in $codes; do
         d=$out/runs/$code-mu$mu-eta$eta-p$p
         [ -f "$d/result.json" ] && continue
+        [ $runs = 1 ] || continue
         mkdir -p "$d"
+        echo "$cmdline" > "$d/cmd"
         types=1; [ $code = liggghts ] && types=2
         # The gate lifts until its lower edge clears the settled fill (uq's settled height, 0.26 m
         # in every placement of the study, plus gate.clearance): 0.6 s at 0.5 m/s.
@@ -163,7 +168,9 @@ print(' '.join(f'--set {k}.dynamic_friction_deg={s[k][\"static_friction_deg\"]} 
           law=sds; [ $code = liggghts ] && law=epsd
           d=$out/runs/uq1mu-$law-mu$mu-eta$eta-p$p
           [ -f "$d/result.json" ] && continue
+          [ $runs = 1 ] || continue
           mkdir -p "$d"
+          echo "$cmdline" > "$d/cmd"
           echo "$(date -u +%H:%M:%S) uq $law with one friction coefficient, mu_r $mu eta_r $eta placement $p ..."
           # shellcheck disable=SC2086
           /usr/bin/time -f "%U %S %e" -o "$d/time" nice -n 10 "$UQ" sim "$SCENE" --seed "$(cat "$dp/seed")" --json "${sets[@]}" "${qsets[@]}" \
@@ -179,6 +186,7 @@ fi
 python3 "$PEERS/rolling_peers.py" table "$UQ" "$out" "$epsd_dir" "$uq_sds" | tee "$out/runs.txt"
 {
   echo "command: $cmdline"
+  echo "runs made by: $(cat "$out"/runs/*/cmd 2> /dev/null | sort -u | paste -sd ';' - | sed 's/;/; /g')"
   echo "date: $(date -u '+%Y-%m-%d %H:%M UTC')"
   echo "machine: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) vCPU (shared; the peers ran one at a time under nice -n 10)"
   echo "peers: $(lmp -h | sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - //p' | head -1 | sed 's/^/LAMMPS /'); $(dpkg-query -W -f='LIGGGHTS ${Version}' liggghts 2>/dev/null || echo LIGGGHTS)"
