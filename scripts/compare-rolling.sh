@@ -91,6 +91,20 @@ placement() {  # $1 = placement index: prints the folder holding its t = 0 snaps
   fi
   echo "$d"
 }
+# The placement is the study's: uq from this seed and the study's inputs settles in exactly the
+# simulated time the study's row records (one uq settle, ~1 CPU min, once per placement).
+check_placement() {  # $1 = placement index
+  local p=$1 f=$out/placement-check.txt
+  [ $quick = 0 ] || return 0
+  grep -q "^placement $p " "$f" 2> /dev/null && return 0
+  local dp seed mine theirs
+  dp=$(placement "$p")
+  seed=$(cat "$dp/seed")
+  mine=$(nice -n 10 "$UQ" sim "$SCENE" --seed "$seed" --json "${sets[@]}" --set discharge.time_limit=0.6 \
+    | python3 -c "import json,sys; print(repr(json.load(sys.stdin)['sim_settle_s']))")
+  theirs=$(python3 "$PEERS/rolling_peers.py" settle "$UQ" "$epsd_dir" "$seed")
+  echo "placement $p seed $seed: uq sim settles in $mine s, the study's rows record $theirs s: $([ "$mine" = "$theirs" ] && echo same || echo DIFFERENT)" >> "$f"
+}
 d1=$(placement 1)
 dt=$(python3 -c "import json,sys; print(repr(json.load(open(sys.argv[1]))['dt_s']))" "$d1/placement.json")
 echo "dt = $dt s (uq's t_c/n_c)"
@@ -116,6 +130,7 @@ fi
 floor_end=$(python3 -c "import sys,tomllib; b=tomllib.load(open(sys.argv[1],'rb'))['box']; print(b['length']+(b['lip_thickness'] if b['lip_height']>0 else 0))" "$out/scene.toml")
 for p in $(seq 1 "$nplace"); do
   dp=$(placement "$p")
+  check_placement "$p"
   for mu in $mus; do
     for eta in $etas; do
       for code in $codes; do
@@ -193,6 +208,11 @@ python3 "$PEERS/rolling_peers.py" table "$UQ" "$out" "$epsd_dir" "$uq_sds" | tee
   echo "uq: $(git -C "$ROOT" rev-parse --short HEAD 2> /dev/null || echo "?") ($UQ); dt = $dt s"
   [ $quick = 1 ] && echo "QUICK: 100 spheres, a few thousand steps: the scene's figures mean nothing"
   echo
+  if [ -f "$out/placement-check.txt" ]; then
+    echo "== the placements (placement-check.txt) =="
+    cat "$out/placement-check.txt"
+    echo
+  fi
   echo "== one contact (one-contact/one-contact.tsv) =="
   cat "$out/one-contact.txt"
   if [ -f "$out/one-contact-fine.txt" ]; then

@@ -13,6 +13,7 @@
                                               -var arguments for CODE (lammps: rolling sds,
                                               liggghts: epsd), KEY=VALUE replacing any of them
   rolling_peers.py seed UQ DIR P              the P-th placement seed (in run order) of a study folder
+  rolling_peers.py settle UQ DIR SEED         the settle time a study folder's rows record for a seed
   rolling_peers.py result DIR CODE MU_R ETA_R P SEED   the peer run in DIR as JSON: rest status,
                                               simulated times of the stages, angle, particles
                                               left, CPU s
@@ -240,6 +241,8 @@ if __name__ == "__main__":
         print(json.dumps(cell(sys.argv[2], sys.argv[3], float(sys.argv[4]), float(sys.argv[5]), int(sys.argv[6]))))
     elif cmd == "vars":
         print(deck_vars(sys.argv[2], sys.argv[3], float(sys.argv[4]), float(sys.argv[5]), sys.argv[6], float(sys.argv[7]), sys.argv[8:]))
+    elif cmd == "settle":
+        print(repr(next(r["sim_settle_s"] for r in rows(sys.argv[2], sys.argv[3]) if r["seed_placement"] == sys.argv[4])))
     elif cmd == "seed":
         print(seed(sys.argv[2], sys.argv[3], int(sys.argv[4])))
     elif cmd == "result":
