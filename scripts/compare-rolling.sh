@@ -14,7 +14,9 @@
 # 2. The scene: studies/scenes/repose-box.toml with the fixed inputs of studies/rolling-damping.toml
 #    (1200 spheres, taller fill, 12 s discharge, the table-2 materials, no rolling resistance on
 #    the walls). For each placement P (1..N), mu_r and eta_r: uq's initial placement of that
-#    placement's seed (`uq sim --seed`, the seed the study's rows record), then LAMMPS sds
+#    placement's seed (`uq sim --seed`, the seed the study's rows record; checked once per
+#    placement by a uq settle that must take the time the rows record, placement-check.txt,
+#    about a CPU minute), then LAMMPS sds
 #    (scripts/peers/rolling-lammps.in) and LIGGGHTS epsd (rolling-liggghts.in), one at a time
 #    under `nice -n 10`, each until uq's rest rule holds (or uq's time limits). The angle is
 #    measured from the final state by studies/lammps/repose_angle.py (uq's estimator).
