@@ -40,7 +40,7 @@ SCENE=$ROOT/studies/scenes/repose-box.toml
 STUDY=$ROOT/studies/rolling-damping.toml
 UQ=${UQ:-$ROOT/target/debug/uq}
 runs=1 failed=0 peer_friction=0 quick=0 mus="0.025 0.05" etas="0.3" nplace=1 codes="lammps liggghts" out="" uq_sds=$ROOT/results/rolling-damping-sds
-cmdline="scripts/compare-rolling.sh $*"
+cmdline="scripts/compare-rolling.sh$(printf " %q" "$@")"
 while [ $# -gt 0 ]; do
   case $1 in
     --quick) quick=1 ;;
