@@ -35,7 +35,16 @@ use serde_json::Value;
 /// Numbers that are part of a name, not a figure: the study's tables, a standard, a kernel, and
 /// the levels of intervals (a setting of the estimator, named with each interval).
 const NAMES: &[&str] = &[
-    "table 1", "table-1", "table 2", "table-2", "Table 1", "Table 2", "V&V 20", "Matérn 5/2", "Ferson et al. 2008", "95 %",
+    "table 1",
+    "table-1",
+    "table 2",
+    "table-2",
+    "Table 1",
+    "Table 2",
+    "V&V 20",
+    "Matérn 5/2",
+    "Ferson et al. 2008",
+    "95 %",
     "90 %",
 ];
 
@@ -82,14 +91,18 @@ fn prose(line: &str) -> String {
     // inline code
     let mut i = 0;
     while let Some(a) = line[i..].find('`').map(|k| k + i) {
-        let Some(b) = line[a + 1..].find('`').map(|k| k + a + 1) else { break };
+        let Some(b) = line[a + 1..].find('`').map(|k| k + a + 1) else {
+            break;
+        };
         blank(&mut out, a, b + 1);
         i = b + 1;
     }
     // link targets
     let mut i = 0;
     while let Some(a) = line[i..].find("](").map(|k| k + i) {
-        let Some(b) = line[a..].find(')').map(|k| k + a) else { break };
+        let Some(b) = line[a..].find(')').map(|k| k + a) else {
+            break;
+        };
         blank(&mut out, a, b + 1);
         i = b + 1;
     }
@@ -153,14 +166,22 @@ fn numbers(text: &str, base: usize) -> Vec<Printed> {
         // a sign, unless the dash joins a range (`1.2-5`) or a word
         let (negative, at) = if start >= 1 && b[start - 1] == b'-' {
             let before = if start >= 2 { b[start - 2] } else { b' ' };
-            (!(before.is_ascii_alphanumeric() || before == b')' || before == b']'), start - 1)
+            (
+                !(before.is_ascii_alphanumeric() || before == b')' || before == b']'),
+                start - 1,
+            )
         } else if start >= 3 && text.get(start - 3..start) == Some("−") {
             (true, start - 3)
         } else {
             (false, start)
         };
         let value = mantissa * 10f64.powi(exponent) * if negative { -1.0 } else { 1.0 };
-        out.push(Printed { value, half_unit: 0.5 * 10f64.powi(exponent - decimals), at: base + at, end: base + end });
+        out.push(Printed {
+            value,
+            half_unit: 0.5 * 10f64.powi(exponent - decimals),
+            at: base + at,
+            end: base + end,
+        });
         i = end.max(i);
     }
     out
@@ -193,9 +214,10 @@ fn operand(token: &str, default_file: Option<&str>, cache: &mut Sources) -> Resu
     }
     let (file, pointer) = match token.split_once('#') {
         Some((f, p)) => (f, p),
-        None if token.starts_with('/') => {
-            (default_file.ok_or_else(|| format!("`{token}`: no file named for it"))?, token)
-        }
+        None if token.starts_with('/') => (
+            default_file.ok_or_else(|| format!("`{token}`: no file named for it"))?,
+            token,
+        ),
         None => return Err(format!("`{token}`: neither a number nor FILE#/pointer")),
     };
     let (doc, rest) = match pointer.strip_prefix("/rows") {
@@ -206,7 +228,8 @@ fn operand(token: &str, default_file: Option<&str>, cache: &mut Sources) -> Resu
     for segment in rest.split('/').skip(1) {
         at = step(&at, segment).ok_or_else(|| format!("{file}#{pointer}: no `{segment}` there"))?;
     }
-    at.as_f64().ok_or_else(|| format!("{file}#{pointer}: not a number ({at})"))
+    at.as_f64()
+        .ok_or_else(|| format!("{file}#{pointer}: not a number ({at})"))
 }
 
 /// A field as the text a selector compares with: strings bare, anything else as JSON (`null`).
@@ -234,7 +257,9 @@ fn step(at: &Value, segment: &str) -> Option<Value> {
                         (k, v, true)
                     }
                 };
-                return Some(Value::Array(a.iter().filter(|e| (as_text(e.get(k)) == v) == keep).cloned().collect()));
+                return Some(Value::Array(
+                    a.iter().filter(|e| (as_text(e.get(k)) == v) == keep).cloned().collect(),
+                ));
             }
             if let Some(f) = segment.strip_prefix("sort:") {
                 let mut v: Vec<Value> = a.iter().filter(|e| field(e, f).is_some()).cloned().collect();
@@ -282,11 +307,19 @@ impl Sources {
                 .output()
                 .map_err(|e| format!("uq status {folder} --rows: {e}"))?;
             if !out.status.success() {
-                return Err(format!("uq status {folder} --rows: {}", String::from_utf8_lossy(&out.stderr)));
+                return Err(format!(
+                    "uq status {folder} --rows: {}",
+                    String::from_utf8_lossy(&out.stderr)
+                ));
             }
-            let rows: Result<Vec<Value>, _> =
-                String::from_utf8_lossy(&out.stdout).lines().map(serde_json::from_str).collect();
-            self.files.insert(key.clone(), Value::Array(rows.map_err(|e| format!("{folder} rows: {e}"))?));
+            let rows: Result<Vec<Value>, _> = String::from_utf8_lossy(&out.stdout)
+                .lines()
+                .map(serde_json::from_str)
+                .collect();
+            self.files.insert(
+                key.clone(),
+                Value::Array(rows.map_err(|e| format!("{folder} rows: {e}"))?),
+            );
         }
         Ok(&self.files[&key])
     }
@@ -316,7 +349,9 @@ fn check_line(line: &str, cache: &mut Sources) -> Vec<String> {
     let mut problems = Vec::new();
     let mut from = 0;
     loop {
-        let Some(open) = text[from..].find("<!--").map(|k| k + from) else { break };
+        let Some(open) = text[from..].find("<!--").map(|k| k + from) else {
+            break;
+        };
         let Some(close) = text[open..].find("-->").map(|k| k + open) else {
             problems.push("an unclosed HTML comment".into());
             return problems;
@@ -334,7 +369,11 @@ fn check_line(line: &str, cache: &mut Sources) -> Vec<String> {
                     "{} figure(s) before `<!--{body}-->` but {} source(s): {:?}",
                     printed.len(),
                     sources.len(),
-                    printed.iter().map(|p| &line[p.at..]).map(|s| s.chars().take(12).collect::<String>()).collect::<Vec<_>>()
+                    printed
+                        .iter()
+                        .map(|p| &line[p.at..])
+                        .map(|s| s.chars().take(12).collect::<String>())
+                        .collect::<Vec<_>>()
                 ));
             } else {
                 for (p, src) in printed.iter().zip(&sources) {
@@ -363,7 +402,10 @@ fn check_line(line: &str, cache: &mut Sources) -> Vec<String> {
 }
 
 fn unsourced(line: &str, p: Printed) -> String {
-    format!("a figure without a source: `{}`", line[p.at..].chars().take(16).collect::<String>())
+    format!(
+        "a figure without a source: `{}`",
+        line[p.at..].chars().take(16).collect::<String>()
+    )
 }
 
 /// The lines whose figures are checked: the page's prose outside code blocks and headings.
@@ -379,7 +421,9 @@ fn checked_lines(page: &str) -> Vec<(usize, &str)> {
             continue;
         }
         // a comment alone on a line is a marker (`<!-- headline -->`), not prose
-        if line.trim_start().starts_with("<!--") && !line.trim_start().starts_with("<!--=") && line.trim_end().ends_with("-->")
+        if line.trim_start().starts_with("<!--")
+            && !line.trim_start().starts_with("<!--=")
+            && line.trim_end().ends_with("-->")
             && line.matches("<!--").count() == 1
         {
             continue;
@@ -402,8 +446,12 @@ fn check_page(name: &str, page: &str) -> Vec<String> {
 
 /// The README's headline: the lines between its two markers.
 fn headline(readme: &str) -> String {
-    let a = readme.find("<!-- headline -->").expect("README.md has a `<!-- headline -->` marker");
-    let b = readme.find("<!-- /headline -->").expect("README.md has a `<!-- /headline -->` marker");
+    let a = readme
+        .find("<!-- headline -->")
+        .expect("README.md has a `<!-- headline -->` marker");
+    let b = readme
+        .find("<!-- /headline -->")
+        .expect("README.md has a `<!-- /headline -->` marker");
     readme[a..b].lines().skip(1).collect::<Vec<_>>().join("\n")
 }
 
@@ -422,7 +470,7 @@ fn every_figure_in_the_readme_headline_matches_its_source() {
     let problems = check_page("README.md headline", &head);
     assert!(problems.is_empty(), "{}", problems.join("\n"));
     for item in head.lines().filter(|l| l.starts_with("- ")) {
-        assert!(item.contains("](") , "a headline item without its link: {item}");
+        assert!(item.contains("]("), "a headline item without its link: {item}");
     }
 }
 
@@ -469,16 +517,25 @@ fn a_findings_line_with_one_digit_changed_is_rejected() {
     let page = read("docs/findings.md");
     let mut c = Sources::default();
     let mut tried = 0;
-    for (_, line) in checked_lines(&page).into_iter().filter(|(_, l)| l.contains("<!--=")).take(40) {
+    for (_, line) in checked_lines(&page)
+        .into_iter()
+        .filter(|(_, l)| l.contains("<!--="))
+        .take(40)
+    {
         let text = prose(line);
         let open = text.find("<!--").unwrap();
-        let Some(first) = numbers(&text[..open], 0).into_iter().next() else { continue };
+        let Some(first) = numbers(&text[..open], 0).into_iter().next() else {
+            continue;
+        };
         // the figure's last digit, moved by 5 so it cannot stay within half a unit
         let last = first.end - 1;
         let d = line.as_bytes()[last] - b'0';
         let changed = format!("{}{}{}", &line[..last], (d + 5) % 10, &line[last + 1..]);
         assert!(check_line(line, &mut c).is_empty(), "the page's own line fails: {line}");
-        assert!(!check_line(&changed, &mut c).is_empty(), "accepted a changed figure: {changed}");
+        assert!(
+            !check_line(&changed, &mut c).is_empty(),
+            "accepted a changed figure: {changed}"
+        );
         tried += 1;
     }
     assert!(tried >= 10, "only {tried} annotated lines in docs/findings.md");
@@ -491,7 +548,9 @@ fn a_findings_line_with_one_digit_changed_is_rejected() {
 /// the inline-code spans that start with a top-level folder of the repository.
 fn cited_paths(page_rel: &str, page: &str) -> Vec<String> {
     let dir = Path::new(page_rel).parent().unwrap_or(Path::new(""));
-    let tops = ["results/", "studies/", "docs/", "scripts/", "tests/", "src/", "crates/", "benches/", ".ci/"];
+    let tops = [
+        "results/", "studies/", "docs/", "scripts/", "tests/", "src/", "crates/", "benches/", ".ci/",
+    ];
     let mut out = Vec::new();
     let mut in_code = false;
     for line in page.lines() {
@@ -504,7 +563,9 @@ fn cited_paths(page_rel: &str, page: &str) -> Vec<String> {
         }
         let mut i = 0;
         while let Some(a) = line[i..].find("](").map(|k| k + i) {
-            let Some(b) = line[a..].find(')').map(|k| k + a) else { break };
+            let Some(b) = line[a..].find(')').map(|k| k + a) else {
+                break;
+            };
             let target = line[a + 2..b].split('#').next().unwrap_or("").trim();
             if !target.is_empty() && !target.contains("://") && !target.starts_with("mailto:") {
                 out.push(normalise(&dir.join(target)));
@@ -513,7 +574,9 @@ fn cited_paths(page_rel: &str, page: &str) -> Vec<String> {
         }
         let mut i = 0;
         while let Some(a) = line[i..].find('`').map(|k| k + i) {
-            let Some(b) = line[a + 1..].find('`').map(|k| k + a + 1) else { break };
+            let Some(b) = line[a + 1..].find('`').map(|k| k + a + 1) else {
+                break;
+            };
             let span = &line[a + 1..b];
             i = b + 1;
             if !tops.iter().any(|t| span.starts_with(t)) || span.contains([' ', '<', '*', '$', '=']) {
@@ -565,22 +628,33 @@ fn every_path_cited_in_the_readme_and_docs_exists() {
     for page in &pages {
         for path in cited_paths(page, &read(page)) {
             seen += 1;
-            let written = WRITTEN_BY_COMMANDS.iter().any(|w| path == *w || path.starts_with(&format!("{w}/")));
+            let written = WRITTEN_BY_COMMANDS
+                .iter()
+                .any(|w| path == *w || path.starts_with(&format!("{w}/")));
             if !written && !root().join(&path).exists() {
                 missing.push(format!("{page}: {path}"));
             }
         }
     }
     assert!(seen > 50, "only {seen} cited paths found: the scan is broken");
-    assert!(missing.is_empty(), "cited paths that do not exist:\n{}", missing.join("\n"));
+    assert!(
+        missing.is_empty(),
+        "cited paths that do not exist:\n{}",
+        missing.join("\n")
+    );
 }
 
 #[test]
 fn the_path_scan_finds_links_code_spans_and_brace_groups() {
     let page = "see [it](../results/README.md#x) and `results/numerics-{dt,rest}-reduced/` but not `uq run DIR`";
     let got: BTreeSet<String> = cited_paths("docs/a.md", page).into_iter().collect();
-    let want: BTreeSet<String> =
-        ["results/README.md", "results/numerics-dt-reduced/", "results/numerics-rest-reduced/"].map(String::from).into();
+    let want: BTreeSet<String> = [
+        "results/README.md",
+        "results/numerics-dt-reduced/",
+        "results/numerics-rest-reduced/",
+    ]
+    .map(String::from)
+    .into();
     assert_eq!(got, want);
 }
 
@@ -590,15 +664,29 @@ fn the_path_scan_finds_links_code_spans_and_brace_groups() {
 /// The rows of docs/studies.md's "Shipped studies" table: study file, model, runs, committed.
 fn shipped_table() -> Vec<[String; 4]> {
     let page = read("docs/studies.md");
-    let start = page.find("## Shipped studies").expect("docs/studies.md has a `## Shipped studies` section");
+    let start = page
+        .find("## Shipped studies")
+        .expect("docs/studies.md has a `## Shipped studies` section");
     let section = &page[start..];
     let section = &section[..section[3..].find("\n## ").map_or(section.len(), |k| k + 3)];
     let mut rows = Vec::new();
     for line in section.lines().filter(|l| l.starts_with("| `")) {
-        let cells: Vec<String> = line.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect();
-        assert!(cells.len() >= 5, "a row of the shipped studies without five cells: {line}");
+        let cells: Vec<String> = line
+            .trim_matches('|')
+            .split('|')
+            .map(|c| c.trim().to_string())
+            .collect();
+        assert!(
+            cells.len() >= 5,
+            "a row of the shipped studies without five cells: {line}"
+        );
         let last = cells.len() - 1;
-        rows.push([cells[0].clone(), cells[1].clone(), cells[2].clone(), cells[last].clone()]);
+        rows.push([
+            cells[0].clone(),
+            cells[1].clone(),
+            cells[2].clone(),
+            cells[last].clone(),
+        ]);
     }
     rows
 }
@@ -619,7 +707,10 @@ fn the_shipped_studies_table_matches_studies_and_results() {
     files.sort();
     let mut sorted = listed.clone();
     sorted.sort();
-    assert_eq!(sorted, files, "docs/studies.md lists a study once for each studies/*.toml");
+    assert_eq!(
+        sorted, files,
+        "docs/studies.md lists a study once for each studies/*.toml"
+    );
 
     // the committed folders: every results/**/study.toml, by the study's name
     let mut committed: BTreeMap<String, String> = BTreeMap::new();
@@ -637,7 +728,13 @@ fn the_shipped_studies_table_matches_studies_and_results() {
     walk(&root().join("results"), &mut found);
     for p in found {
         let v: toml::Value = toml::from_str(&fs::read_to_string(&p).unwrap()).unwrap();
-        let folder = p.parent().unwrap().strip_prefix(root()).unwrap().to_string_lossy().into_owned();
+        let folder = p
+            .parent()
+            .unwrap()
+            .strip_prefix(root())
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
         committed.insert(v["name"].as_str().unwrap().to_string(), folder);
     }
 
@@ -648,17 +745,27 @@ fn the_shipped_studies_table_matches_studies_and_results() {
         let study: toml::Value = toml::from_str(&read(&format!("studies/{file}"))).unwrap();
         let name = study["name"].as_str().unwrap();
         if unquote(model) != study["model"].as_str().unwrap() {
-            problems.push(format!("{file}: model `{}`, the file says `{}`", unquote(model), study["model"]));
+            problems.push(format!(
+                "{file}: model `{}`, the file says `{}`",
+                unquote(model),
+                study["model"]
+            ));
         }
         let calibration = study.get("calibrate").is_some();
         // a calibration writes its rounds under its folder: `<folder>/round-0`, ...
         let expected = committed.get(name).cloned().or_else(|| {
             let prefix = format!("{name}-round-");
-            committed.iter().find(|(n, _)| calibration && n.starts_with(&prefix)).map(|(_, f)| f.rsplit_once('/').unwrap().0.to_string())
+            committed
+                .iter()
+                .find(|(n, _)| calibration && n.starts_with(&prefix))
+                .map(|(_, f)| f.rsplit_once('/').unwrap().0.to_string())
         });
         let expected = expected.unwrap_or_else(|| "-".into());
         if unquote(folder) != expected {
-            problems.push(format!("{file}: committed `{}`, but results/ holds `{expected}`", unquote(folder)));
+            problems.push(format!(
+                "{file}: committed `{}`, but results/ holds `{expected}`",
+                unquote(folder)
+            ));
         }
         let planned = if calibration {
             let r = &study["rounds"];
@@ -675,7 +782,8 @@ fn the_shipped_studies_table_matches_studies_and_results() {
                 .status()
                 .unwrap();
             assert!(status.success(), "uq plan studies/{file} failed");
-            let manifest: Value = serde_json::from_str(&fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+            let manifest: Value =
+                serde_json::from_str(&fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
             manifest["n_runs"].as_i64().unwrap()
         };
         if runs.replace(' ', "") != planned.to_string() {
@@ -683,5 +791,9 @@ fn the_shipped_studies_table_matches_studies_and_results() {
         }
     }
     let _ = fs::remove_dir_all(&scratch);
-    assert!(problems.is_empty(), "docs/studies.md, \"Shipped studies\":\n{}", problems.join("\n"));
+    assert!(
+        problems.is_empty(),
+        "docs/studies.md, \"Shipped studies\":\n{}",
+        problems.join("\n")
+    );
 }
