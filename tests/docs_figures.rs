@@ -588,6 +588,68 @@ fn cited_paths(page_rel: &str, page: &str) -> Vec<String> {
     out
 }
 
+/// The `#anchor`s a page links to, each with the page it names (resolved against the linking page).
+fn cited_anchors(page_rel: &str, page: &str) -> Vec<(String, String)> {
+    let dir = Path::new(page_rel).parent().unwrap_or(Path::new(""));
+    let mut out = Vec::new();
+    let mut in_code = false;
+    for line in page.lines() {
+        if line.trim_start().starts_with("```") {
+            in_code = !in_code;
+            continue;
+        }
+        if in_code {
+            continue;
+        }
+        let mut i = 0;
+        while let Some(a) = line[i..].find("](").map(|k| k + i) {
+            let Some(b) = line[a..].find(')').map(|k| k + a) else {
+                break;
+            };
+            if let Some((file, anchor)) = line[a + 2..b].trim().split_once('#') {
+                if !file.contains("://") && (file.is_empty() || file.ends_with(".md")) {
+                    let file = if file.is_empty() {
+                        page_rel.to_string()
+                    } else {
+                        normalise(&dir.join(file))
+                    };
+                    out.push((file, anchor.to_string()));
+                }
+            }
+            i = b + 1;
+        }
+    }
+    out
+}
+
+/// The anchors GitHub gives a page's headings: lower case, punctuation dropped, spaces as `-`; a
+/// repeated heading's later copies get `-1`, `-2`, ...
+fn heading_anchors(page: &str) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    let mut seen: BTreeMap<String, usize> = BTreeMap::new();
+    let mut in_code = false;
+    for line in page.lines() {
+        if line.trim_start().starts_with("```") {
+            in_code = !in_code;
+            continue;
+        }
+        if in_code || !line.starts_with('#') {
+            continue;
+        }
+        let text = line.trim_start_matches('#').trim();
+        let slug: String = text
+            .to_lowercase()
+            .chars()
+            .filter(|c| c.is_alphanumeric() || *c == ' ' || *c == '-' || *c == '_')
+            .map(|c| if c == ' ' { '-' } else { c })
+            .collect();
+        let n = seen.entry(slug.clone()).or_insert(0);
+        out.insert(if *n == 0 { slug.clone() } else { format!("{slug}-{n}") });
+        *n += 1;
+    }
+    out
+}
+
 fn normalise(p: &Path) -> String {
     let mut parts: Vec<String> = Vec::new();
     for c in p.components() {
@@ -641,6 +703,62 @@ fn every_path_cited_in_the_readme_and_docs_exists() {
         missing.is_empty(),
         "cited paths that do not exist:\n{}",
         missing.join("\n")
+    );
+}
+
+#[test]
+fn every_anchor_cited_in_the_readme_and_docs_exists() {
+    let mut pages = vec!["README.md".to_string()];
+    for e in fs::read_dir(root().join("docs")).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".md") {
+            pages.push(format!("docs/{name}"));
+        }
+    }
+    let mut missing = Vec::new();
+    let mut seen = 0;
+    for page in &pages {
+        for (file, anchor) in cited_anchors(page, &read(page)) {
+            seen += 1;
+            let Ok(target) = fs::read_to_string(root().join(&file)) else {
+                continue; // a missing page is the path check's to report
+            };
+            if !heading_anchors(&target).contains(&anchor) {
+                missing.push(format!("{page}: {file}#{anchor}"));
+            }
+        }
+    }
+    assert!(seen > 10, "only {seen} cited anchors found: the scan is broken");
+    assert!(
+        missing.is_empty(),
+        "cited anchors with no such heading:\n{}",
+        missing.join("\n")
+    );
+}
+
+#[test]
+fn anchors_are_made_as_github_makes_them() {
+    let page =
+        "# Findings\n## The V&V 20 statement\n```\n## not a heading\n```\n## Sources of spread\n## Sources of spread\n";
+    let want: BTreeSet<String> = [
+        "findings",
+        "the-vv-20-statement",
+        "sources-of-spread",
+        "sources-of-spread-1",
+    ]
+    .map(String::from)
+    .into();
+    assert_eq!(heading_anchors(page), want);
+    let links = cited_anchors(
+        "README.md",
+        "[a](docs/findings.md#sources-of-spread) [b](#findings) [c](https://x.org/#y)",
+    );
+    assert_eq!(
+        links,
+        vec![
+            ("docs/findings.md".to_string(), "sources-of-spread".to_string()),
+            ("README.md".to_string(), "findings".to_string())
+        ]
     );
 }
 
