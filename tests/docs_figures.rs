@@ -1,6 +1,7 @@
 //! The docs against the repository: every figure in docs/findings.md and in the README's headline
-//! is checked against the committed result it cites, every repository path cited in README.md and
-//! docs/*.md exists, and docs/studies.md's table of shipped studies matches studies/ and results/.
+//! is checked against the committed result it cites, every repository path and `#anchor` cited in
+//! README.md and docs/*.md exists, and docs/studies.md's table of shipped studies matches studies/
+//! (its runs as `uq plan` counts them) and results/.
 //!
 //! A figure cites its source in an HTML comment right after it (invisible in the rendered page):
 //!
@@ -12,8 +13,9 @@
 //! (on one line in a page). The sources, separated by `;`, bind in order to the numbers printed
 //! since the previous annotation on the same line; their count must match. A source is a JSON
 //! pointer into a file, or an arithmetic of such pointers and literals (`a / b`, `a * 100`,
-//! `a ^ 0.5`, evaluated left to right; the operators stand between spaces). `FILE:` at the start names the
-//! default file of pointers that begin with `/`; a pointer may name its own as `FILE#/pointer`. A
+//! `a ^ 0.5`, evaluated left to right; the operators stand between spaces). `FILE:` at the start
+//! names the default file of pointers that begin with `/`; a pointer may name its own as
+//! `FILE#/pointer`. A
 //! folder means its `summary/summary.json`; a `.json` or `.toml` path is read as it is (TOML as its
 //! JSON form). `FOLDER#/rows/...` is the folder's finished runs as `uq status --rows` prints them.
 //! On an array a segment may select (`key=value`: the first element with it; `?key=value`,
@@ -23,8 +25,8 @@
 //! its last printed digit.
 //!
 //! Not figures, so not annotated: numbers inside code (fenced or `inline`), link targets, other
-//! HTML comments and headings, numbers glued to a preceding letter or `_` (`S1`, `n_c`, `R^2`),
-//! and the names in [`NAMES`].
+//! HTML comments' insides and headings, numbers glued to a preceding letter, `_`, `^` or `.`
+//! (`S1`, `n_c`, `R^2`), and the names in [`NAMES`].
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
