@@ -3,7 +3,7 @@
 #[path = "gp_common/mod.rs"]
 mod common;
 
-use uq_stats::gp::{Gp, Marginal, SobolOptions, sobol};
+use uq_stats::gp::{Estimate, Gp, IntervalRule, Marginal, SobolOptions, sobol};
 
 #[test]
 fn sobol_g_indices_at_200_runs() {
@@ -23,8 +23,14 @@ fn sobol_g_indices_at_200_runs() {
         assert!((s.s1[i].value - s1[i]).abs() < 0.05, "S1_{i}");
         assert!((s.st[i].value - st[i]).abs() < 0.05, "ST_{i}");
     }
-    // the two inputs that matter (x3: S1 0.72, x4: 0.18) are covered by their intervals
+    // the two inputs that matter (x3: S1 0.72, x4: 0.18): one data set cannot test a 95 %
+    // interval's rate (gp_sobol_coverage.rs does, over repeats), but a credible interval that
+    // misses must miss by little: within 0.005 of each exact value (measured: x4's S1 misses
+    // by 0.0007, its point 0.019 low at the kink); the symmetric rule covers all four
+    let sym = sobol(&gp, &marginals, &SobolOptions { rule: IntervalRule::Symmetric, ..SobolOptions::default() });
+    let miss = |e: &Estimate, v: f64| (e.lo - v).max(v - e.hi).max(0.0);
     for i in [2, 3] {
-        assert!(s.s1[i].contains(s1[i]) && s.st[i].contains(st[i]), "x{}: {:?} {:?}", i + 1, s.s1[i], s.st[i]);
+        assert!(miss(&s.s1[i], s1[i]) < 0.005 && miss(&s.st[i], st[i]) < 0.005, "x{}: {:?} {:?}", i + 1, s.s1[i], s.st[i]);
+        assert!(sym.s1[i].contains(s1[i]) && sym.st[i].contains(st[i]), "x{}: {:?} {:?}", i + 1, sym.s1[i], sym.st[i]);
     }
 }

@@ -19,7 +19,11 @@
 //!    realisations of one refit share one set of random Fourier frequencies, so the features'
 //!    error is common to a refit's realisations and averages over the refits' sets (own
 //!    frequencies per realisation, as main effects and reach draw them, would cost
-//!    `m F` sines and cosines for each of the 1200 realisations);
+//!    `m F` sines and cosines for each of the 1200 realisations). Without refits there is one
+//!    set, whose error would not average: each realisation then draws its own frequencies. One
+//!    shared set narrowed the intervals by up to 40 % (`ST_3` of noisy Ishigami, Matérn 5/2:
+//!    1.19 against 1.96 of `2 z` sd over 20 repeats, the width 30 sets give with or without
+//!    refitted hyperparameters);
 //! 2. the hyperparameters: the realisations are drawn under each of `refits` parametric-bootstrap
 //!    refits (`refit`), each conditioned on the original runs;
 //! 3. the Monte Carlo error of the point values: each replicate uses a bootstrap resample of the
@@ -33,18 +37,24 @@
 //! by the sampling error of a small design. Variances and the noise share are replicated the
 //! same way, with the refit's own noise variance.
 //!
-//! **The interval rule.** The replicates' percentile interval is the posterior (credible)
-//! interval of Le Gratiet et al. Its location is off wherever the truth is smoother than the
-//! process's realisations: a realisation adds small-scale variation in every direction, so its
-//! total indices sit above the mean's, most visibly for an input without interactions
-//! (`ST_i = S1_i`). Measured on noisy Ishigami (400 runs, 20 repeats each at noise sd 0.5 and
-//! 1.0), the percentile intervals covered `ST_2 = 0.4424` 15 and 10 times out of 20, and every
-//! other index 19-20 times; reflected about the point value (the basic bootstrap interval) they
-//! cover `ST_2` every time and `ST_3` only 9-12 times (its mean is too smooth: the `x3^4` term is
-//! shrunk). The default [`IntervalRule::Symmetric`] takes the longer side of the percentile
-//! interval on both sides of the point value, so it covers whichever way the truth lies; it is
-//! wider where the replicates are skewed (by 25-60 % on Ishigami) and the same where they are
-//! not. [`IntervalRule::Percentile`] gives the credible interval.
+//! **The interval rule.** The indices' and the variance's intervals are the replicates'
+//! percentile intervals ([`IntervalRule::Percentile`], the default): the posterior (credible)
+//! intervals of Le Gratiet et al. and of `sobolGP`. They are calibrated where the truth is a draw
+//! of the surrogate's prior (`tests/gp_sobol_coverage.rs`: 200 fresh squared-exponential draws
+//! at 100 runs, the kernel chosen by evidence, covered 191-194 times, mean widths 1.03-1.17 of
+//! `2 z` times the point's root mean square error; the hyperparameter refits overstate their
+//! part a little, since without them the widths are 0.77-0.90). Where the truth is smoother
+//! than the prior's draws they are wider than the point's error and still cover: 1.4-1.5 times
+//! on a plane plus noise (58-59 of 60). Where an input has no interaction they sit too high: a realisation
+//! adds small-scale variation in every direction, so its total index lies above the mean's,
+//! and on noisy Ishigami (400 runs, squared exponential) the interval of `ST_2 = S1_2` held the
+//! exact value 15 times in 20 (its point is 0.016 high), every other index 19-20 times at
+//! 0.76-1.23 of `2 z` rmse. [`IntervalRule::Symmetric`] takes the longer side of the
+//! percentile interval on both sides of the point value, which covers that case too, at
+//! 10-40 % more width everywhere (1.16-1.28 of `2 z` rmse on the prior draws). The noise share
+//! always takes the symmetric rule: its replicates' percentile interval is too narrow on the
+//! prior draws (176 of 200, 0.77 of `2 z` rmse), and symmetric it covers 181 at 0.91 (on the
+//! plane it is then 1.9 times wider than it needs to be, and covers 57 of 60).
 //!
 //! **Costs** (`n` runs, `d` inputs): the large design needs `N (d + 2)` evaluations of the mean,
 //! `O(n d)` each; the refits cost the observed information once (`2 (d + 2)` likelihood
@@ -98,12 +108,13 @@ impl PartialEq for PointMap<'_> {
 /// How the replicates become an interval.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum IntervalRule {
+    /// The percentile interval of the replicates (Le Gratiet et al.'s credible interval),
+    /// stretched to hold the point value where it falls outside.
+    #[default]
+    Percentile,
     /// The percentile interval of the replicates, widened to be symmetric about the point value
     /// by its longer side: `value -/+ max(value - lo, hi - value)`.
-    #[default]
     Symmetric,
-    /// The percentile interval of the replicates (Le Gratiet et al.'s credible interval).
-    Percentile,
 }
 
 /// How to compute the indices and their intervals.
@@ -124,7 +135,8 @@ pub struct SobolOptions<'a> {
     pub features: usize,
     /// Coverage of the intervals. Default 0.95.
     pub level: f64,
-    /// How replicates become intervals. Default symmetric.
+    /// How replicates become the indices' and the variance's intervals (the noise share's is
+    /// always symmetric, module doc). Default percentile.
     pub rule: IntervalRule,
     /// Seed of every draw.
     pub seed: u64,
@@ -142,7 +154,7 @@ impl Default for SobolOptions<'_> {
             refit_iter: 4,
             features: 300,
             level: 0.95,
-            rule: IntervalRule::Symmetric,
+            rule: IntervalRule::Percentile,
             seed: 0,
             point_map: PointMap::default(),
         }
@@ -264,8 +276,14 @@ pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
         let b = b as u64;
         let x = pick_freeze_design(ns, marginals, opts.point_map, derive(opts.seed, stream::DESIGN, b + 1));
         let base = pick_freeze(&gp.f.mean_std(kernel, mean, &x, d), ns, d, None);
-        let mut r = rng(derive(opts.seed, stream::REALISATION, b));
-        let real = Realisations::draw_shared(set, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut r);
+        // One set alone would carry a single error of the finite-feature covariance into every
+        // replicate; it then draws each realisation's own frequencies instead.
+        let seed = derive(opts.seed, stream::REALISATION, b);
+        let real = if sets.len() == 1 {
+            Realisations::draw(set, kernel, &gp.data.x, d, opts.realisations, opts.features, seed)
+        } else {
+            Realisations::draw_shared(set, kernel, &gp.data.x, d, opts.realisations, opts.features, &mut rng(seed))
+        };
         let values = real.at(set, kernel, mean, &x);
         let mut boot = rng(derive(opts.seed, stream::RESAMPLE, b));
         for col in values.column_iter() {
@@ -282,17 +300,21 @@ pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
         }
     }
     let replicates = rep_v.len();
-    let estimate = |value: f64, reps: &mut Vec<f64>| {
+    let estimate_by = |rule: IntervalRule, value: f64, reps: &mut Vec<f64>| {
         let ci = percentile_interval(reps, opts.level);
         let (lo, hi) = (ci.lo, ci.hi);
-        match opts.rule {
-            IntervalRule::Percentile => Estimate { value, lo, hi },
+        match rule {
+            // the point is the mean function's, the interval the realisations': where they
+            // part (an inert input's total index, which every realisation's roughness raises)
+            // the interval is stretched to hold the point rather than report one outside it
+            IntervalRule::Percentile => Estimate { value, lo: lo.min(value), hi: hi.max(value) },
             IntervalRule::Symmetric => {
                 let half = (value - lo).max(hi - value);
                 Estimate { value, lo: value - half, hi: value + half }
             }
         }
     };
+    let estimate = |value: f64, reps: &mut Vec<f64>| estimate_by(opts.rule, value, reps);
     // Indices and shares are fractions: an interval end outside [0, 1] is cut there, which
     // keeps every true value it held (their coverage) and drops only what cannot be; a point
     // the Monte Carlo error put outside (S1 = 1.016 for a single input) is cut too, so it stays
@@ -302,6 +324,6 @@ pub fn sobol(gp: &Gp, marginals: &[Marginal], opts: &SobolOptions) -> SobolGp {
     let st = (0..d).map(|i| fraction(estimate(point.st[i], &mut rep_st[i]))).collect();
     let variance = estimate(point.variance * y_var, &mut rep_v);
     let variance = Estimate { value: variance.value.max(0.0), lo: variance.lo.max(0.0), hi: variance.hi.max(0.0) };
-    let noise_share = fraction(estimate(gp.f.sn2 / (gp.f.sn2 + point.variance), &mut rep_share));
+    let noise_share = fraction(estimate_by(IntervalRule::Symmetric, gp.f.sn2 / (gp.f.sn2 + point.variance), &mut rep_share));
     SobolGp { s1, st, variance, noise_share, replicates }
 }
