@@ -546,6 +546,32 @@ fn a_findings_line_with_one_digit_changed_is_rejected() {
 // ---------------------------------------------------------------------------------------------
 // Paths
 
+/// The lines of a page outside its fenced code blocks.
+fn prose_lines(page: &str) -> impl Iterator<Item = &str> {
+    let mut in_code = false;
+    page.lines().filter(move |line| {
+        if line.trim_start().starts_with("```") {
+            in_code = !in_code;
+            return false;
+        }
+        !in_code
+    })
+}
+
+/// The targets of a line's markdown links, `[text](target)`, as written.
+fn link_targets(line: &str) -> Vec<&str> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while let Some(a) = line[i..].find("](").map(|k| k + i) {
+        let Some(b) = line[a..].find(')').map(|k| k + a) else {
+            break;
+        };
+        out.push(line[a + 2..b].trim());
+        i = b + 1;
+    }
+    out
+}
+
 /// Every repository path a page cites: its relative link targets (resolved against the page) and
 /// the inline-code spans that start with a top-level folder of the repository.
 fn cited_paths(page_rel: &str, page: &str) -> Vec<String> {
@@ -554,25 +580,12 @@ fn cited_paths(page_rel: &str, page: &str) -> Vec<String> {
         "results/", "studies/", "docs/", "scripts/", "tests/", "src/", "crates/", "benches/", ".ci/",
     ];
     let mut out = Vec::new();
-    let mut in_code = false;
-    for line in page.lines() {
-        if line.trim_start().starts_with("```") {
-            in_code = !in_code;
-            continue;
-        }
-        if in_code {
-            continue;
-        }
-        let mut i = 0;
-        while let Some(a) = line[i..].find("](").map(|k| k + i) {
-            let Some(b) = line[a..].find(')').map(|k| k + a) else {
-                break;
-            };
-            let target = line[a + 2..b].split('#').next().unwrap_or("").trim();
+    for line in prose_lines(page) {
+        for target in link_targets(line) {
+            let target = target.split('#').next().unwrap_or("").trim();
             if !target.is_empty() && !target.contains("://") && !target.starts_with("mailto:") {
                 out.push(normalise(&dir.join(target)));
             }
-            i = b + 1;
         }
         let mut i = 0;
         while let Some(a) = line[i..].find('`').map(|k| k + i) {
@@ -594,31 +607,14 @@ fn cited_paths(page_rel: &str, page: &str) -> Vec<String> {
 fn cited_anchors(page_rel: &str, page: &str) -> Vec<(String, String)> {
     let dir = Path::new(page_rel).parent().unwrap_or(Path::new(""));
     let mut out = Vec::new();
-    let mut in_code = false;
-    for line in page.lines() {
-        if line.trim_start().starts_with("```") {
-            in_code = !in_code;
-            continue;
-        }
-        if in_code {
-            continue;
-        }
-        let mut i = 0;
-        while let Some(a) = line[i..].find("](").map(|k| k + i) {
-            let Some(b) = line[a..].find(')').map(|k| k + a) else {
-                break;
-            };
-            if let Some((file, anchor)) = line[a + 2..b].trim().split_once('#') {
+    for line in prose_lines(page) {
+        for target in link_targets(line) {
+            if let Some((file, anchor)) = target.split_once('#') {
                 if !file.contains("://") && (file.is_empty() || file.ends_with(".md")) {
-                    let file = if file.is_empty() {
-                        page_rel.to_string()
-                    } else {
-                        normalise(&dir.join(file))
-                    };
+                    let file = if file.is_empty() { page_rel.to_string() } else { normalise(&dir.join(file)) };
                     out.push((file, anchor.to_string()));
                 }
             }
-            i = b + 1;
         }
     }
     out
@@ -629,13 +625,8 @@ fn cited_anchors(page_rel: &str, page: &str) -> Vec<(String, String)> {
 fn heading_anchors(page: &str) -> BTreeSet<String> {
     let mut out = BTreeSet::new();
     let mut seen: BTreeMap<String, usize> = BTreeMap::new();
-    let mut in_code = false;
-    for line in page.lines() {
-        if line.trim_start().starts_with("```") {
-            in_code = !in_code;
-            continue;
-        }
-        if in_code || !line.starts_with('#') {
+    for line in prose_lines(page) {
+        if !line.starts_with('#') {
             continue;
         }
         let text = line.trim_start_matches('#').trim();
