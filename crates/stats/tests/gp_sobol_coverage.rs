@@ -12,8 +12,8 @@
 //! summary chooses it. The truth's indices are exact: a sum of cosines over the unit square has
 //! closed-form conditional expectations (`closed_variance`, checked against a pick-freeze
 //! estimate). Each of `S1_1`, `S1_2`, `ST_1`, `ST_2` and the noise share must be covered in
-//! 179-198 of 200 repeats, the two-sided 99 % binomial band around 190 (an interval half as
-//! wide as it should be covers about 139, one twice as wide about 200), and the mean width must
+//! 179-198 of 200 repeats, the two-sided 99.9 % binomial band around 190 (an interval half as
+//! wide as it should be covers about 135, one twice as wide about 200), and the mean width must
 //! be within 20 % of `2 z` times the root mean square error of the point value over the
 //! repeats, the width that covers at the stated rate. 200 repeats know that error to about 5 %
 //! (1 se); the other 15 % is what the parametric-bootstrap refits overstate the hyperparameters'

@@ -49,7 +49,7 @@
 //! adds small-scale variation in every direction, so its total index lies above the mean's,
 //! and on noisy Ishigami (400 runs, squared exponential) the interval of `ST_2 = S1_2` held the
 //! exact value 15 times in 20 (its point is 0.016 high), every other index 19-20 times at
-//! 0.76-1.23 of `2 z` rmse. [`IntervalRule::Symmetric`] takes the longer side of the
+//! 1.00-1.23 of `2 z` rmse. [`IntervalRule::Symmetric`] takes the longer side of the
 //! percentile interval on both sides of the point value, which covers that case too, at
 //! 10-40 % more width everywhere (1.16-1.28 of `2 z` rmse on the prior draws). The noise share
 //! always takes the symmetric rule: its replicates' percentile interval is too narrow on the
