@@ -1,5 +1,5 @@
-//! The docs against the repository: every figure in docs/findings.md and in the README's headline
-//! is checked against the committed result it cites, every repository path and `#anchor` cited in
+//! The docs against the repository: every figure in docs/findings.md, in the README's headline
+//! and in a topic page's `<!-- checked -->` blocks is checked against the committed result it cites, every repository path and `#anchor` cited in
 //! README.md and docs/*.md exists, and docs/studies.md's table of shipped studies matches studies/
 //! (its runs as `uq plan` counts them) and results/.
 //!
@@ -444,6 +444,40 @@ fn check_page(name: &str, page: &str) -> Vec<String> {
         }
     }
     problems
+}
+
+/// The lines of each `<!-- checked -->` ... `<!-- /checked -->` block of a page, joined: a topic
+/// page's figures that come from a committed benchmark output, checked as findings' are.
+fn checked_blocks(page: &str) -> String {
+    let mut out = Vec::new();
+    let mut inside = false;
+    for line in page.lines() {
+        match line.trim() {
+            "<!-- checked -->" => inside = true,
+            "<!-- /checked -->" => inside = false,
+            _ if inside => out.push(line),
+            _ => {}
+        }
+    }
+    assert!(!inside, "a `<!-- checked -->` block without its end");
+    out.join("\n")
+}
+
+#[test]
+fn every_figure_in_a_checked_block_of_the_docs_matches_its_source() {
+    let mut blocks = 0;
+    for entry in fs::read_dir(root().join("docs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            let name = format!("docs/{}", path.file_name().unwrap().to_string_lossy());
+            let block = checked_blocks(&read(&name));
+            blocks += usize::from(!block.is_empty());
+            let problems = check_page(&name, &block);
+            assert!(problems.is_empty(), "{}", problems.join("\n"));
+        }
+    }
+    // docs/performance.md's memory table is one; a marker lost in an edit must not pass unseen
+    assert!(blocks >= 1, "no checked block in docs/*.md");
 }
 
 /// The README's headline: the lines between its two markers.
