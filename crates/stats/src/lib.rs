@@ -13,6 +13,7 @@ pub mod distribution;
 pub mod gp;
 pub mod level_means;
 pub mod normal;
+pub mod pbox;
 pub mod posterior;
 pub mod rank;
 pub mod regression;
@@ -22,6 +23,7 @@ pub mod sobol_indices;
 pub mod sweep_calibration;
 pub mod two_sample;
 pub mod two_study;
+pub mod variance_interval;
 pub mod variance_split;
 pub mod vv20;
 
