@@ -82,6 +82,14 @@ fn negative_sd_is_refused() {
 }
 
 #[test]
+fn a_kind_of_uncertainty_is_one_of_two_and_only_for_a_drawn_input() {
+    let text = GOOD.replace(r#"x2 = { dist = "uniform", low = -3.0, high = 3.0 }"#, r#"x2 = { dist = "uniform", low = -3.0, high = 3.0, kind = "aleatory" }"#);
+    refused("errors-kind-unknown", &text, &["inputs.x2.kind", "\"aleatory\"", "\"fixed_unknown\"", "\"varies\"", "(line 12)"]);
+    let text = GOOD.replace(r#"x3 = { dist = "uniform", low = -3.0, high = 3.0 }"#, r#"x3 = { dist = "fixed", value = 1.0, kind = "varies" }"#);
+    refused("errors-kind-fixed", &text, &["inputs.x3.kind", "a fixed input is known"]);
+}
+
+#[test]
 fn empty_truncation_is_refused() {
     let text = GOOD.replace(
         r#"x1 = { dist = "uniform", low = -3.0, high = 3.0 }"#,

@@ -267,3 +267,22 @@ fn given_points_take_their_samples_values_and_the_design_varies_the_rest() {
     let e = Study::parse("name = \"g\"\nmodel = \"noop\"\nseed = 4\n[design]\nkind = \"grid\"\nlevels = 2\n[inputs]\nx1 = { dist = \"points\", values = [0.5, 1.0] }\n", &path).unwrap_err();
     assert_eq!(e.field, "inputs.x1");
 }
+
+#[test]
+fn an_input_carries_its_kind_of_uncertainty_into_the_plan() {
+    let text = "name = \"t\"\nmodel = \"ishigami\"\nseed = 9\n[design]\nkind = \"lhs\"\nn = 4\nreplicates = 2\n[inputs]\nx1 = { dist = \"uniform\", low = 0.0, high = 1.0, kind = \"varies\" }\nx2 = { dist = \"uniform\", low = 0.0, high = 1.0 }\nx3 = { dist = \"same_as\", input = \"x1\" }\n";
+    let p = plan(text);
+    let kind = |name: &str| p.inputs.iter().find(|i| i.name == name).unwrap().kind;
+    use uq::study::inputs::Kind;
+    // the default is fixed_unknown; a tied input takes its source's kind
+    assert_eq!((kind("x1"), kind("x2"), kind("x3")), (Kind::Varies, Kind::FixedUnknown, Kind::Varies));
+    // the kind says what the uncertainty is, not how it is drawn: the values are the same
+    let unnamed = plan(&text.replace(", kind = \"varies\"", ""));
+    assert_eq!(column(&p, "x1"), column(&unnamed, "x1"));
+    // written into the manifest only where it is not the default, so plans of studies that
+    // name no kind keep their manifests byte for byte
+    let notes = serde_json::to_value(&p.inputs).unwrap();
+    assert_eq!(notes[0]["kind"], "varies");
+    assert!(notes[1].get("kind").is_none(), "{}", notes[1]);
+    assert!(serde_json::to_value(&unnamed.inputs).unwrap().as_array().unwrap().iter().all(|n| n.get("kind").is_none()));
+}

@@ -1,6 +1,7 @@
-//! Nested designs (placement replicates inside parameter samples): the variance split against its
-//! closed form on rows built so the ANOVA mean squares are known exactly; a placement-only
-//! study's validation uses the sampling error of the mean as u_input.
+//! Nested designs (placement replicates inside parameter samples): the variance split and the
+//! p-box against their closed forms on rows built so the ANOVA mean squares and the p-box's
+//! bounds are known exactly; a placement-only study's validation uses the sampling error of the
+//! mean as u_input.
 
 mod summary_support;
 
@@ -59,6 +60,63 @@ fn variance_split_matches_the_anova_closed_form() {
     assert!((v.parameter_fraction.value - parameters / (parameters + msw)).abs() < 1e-12);
     assert!(v.parameters.lo <= v.parameters.value && v.parameters.value <= v.parameters.hi);
     assert!(!v.truncated);
+}
+
+const NESTED_VALIDATED: &str = "name = \"nested\"\nmodel = \"test\"\nseed = 5\n[design]\nkind = \"lhs\"\nn = 12\nreplicates = 4\n\n[validation]\noutput = \"angle\"\nexperiment = { mean = 20.0, sd = 1.5, n = 101 }\n";
+
+#[test]
+fn the_pbox_of_a_nested_design_meets_its_closed_forms() {
+    let (groups, c) = (12u64, 0.4);
+    let rows = nested_rows(groups, c);
+    let dir = fresh_dir("nested-pbox");
+    write(&dir, NESTED_VALIDATED, &["p", "q"], &["angle"], &rows, 9, &scrambled(rows.len()));
+    let (_, s) = summarize(&dir, &Options::default()).unwrap();
+    let p = &s.pbox[0];
+    assert_eq!((p.output.as_str(), p.samples.len(), p.n_runs), ("angle", 12, 48));
+    // every sample is its mean plus c times the same four offsets: each sample's sd and the
+    // pooled one are c sqrt(5/3), on 3 and 36 degrees of freedom
+    let sd = c * (5.0f64 / 3.0).sqrt();
+    assert!((p.sd_within.value - sd).abs() < 1e-12 && p.df_within == 36.0);
+    assert!(p.samples.iter().all(|g| (g.sd.value - sd).abs() < 1e-12));
+    // chi-square and F ends from scipy.stats: chi2.ppf(0.975 | 0.025, 36), f.ppf(.., 36, 100)
+    assert!((p.sd_within.lo - sd * (36.0 / 54.437293631813226f64).sqrt()).abs() < 1e-9, "{:?}", p.sd_within);
+    assert!((p.sd_within.hi - sd * (36.0 / 21.335881560799056f64).sqrt()).abs() < 1e-9, "{:?}", p.sd_within);
+    let e = p.experiment.as_ref().unwrap();
+    let r = sd * sd / 2.25;
+    assert!((e.variance_ratio.value - r).abs() < 1e-12 && e.df == 100.0);
+    assert!((e.variance_ratio.lo - r / 1.665761376375479).abs() < 1e-7 && (e.variance_ratio.hi - r / 0.5594562260280235).abs() < 1e-7, "{:?}", e.variance_ratio);
+    // The experiment, N(20, 1.5), lies right of every sample (means 10 to 13), so its CDF is
+    // below the p-box's lower bound, the type-7 5 % quantile of 12 CDFs: h = 11 * 0.05 = 0.55,
+    // 0.45 of the CDF of the largest mean and 0.55 of the next. The area between two CDFs one
+    // below the other is the difference of their means. 1e-6: the experiment's lower tail left
+    // of the samples (5 sd below its mean) adds about 1e-7.
+    let mean = |g: u64| 10.0 + 3.0 * (g as f64 / (groups - 1) as f64).powi(2);
+    let expected = 20.0 - (0.45 * mean(11) + 0.55 * mean(10));
+    assert!((e.area_metric - expected).abs() < 1e-6, "{} against {expected}", e.area_metric);
+    // the unknowns' variance of the mean is the variance split's component
+    assert_eq!(p.var_epistemic, Some(s.variance_split[0].parameters));
+    let h = uq::summary::headline::headline(&s);
+    assert_eq!(h["pbox"][0]["area_metric"], serde_json::json!(e.area_metric));
+    assert_eq!(h["pbox"][0]["samples"].as_array().unwrap().len(), 12);
+    // 48 distinct values, one knot each; at the last knot both bounds are 1
+    assert_eq!(p.pbox.x.len(), 48);
+    assert_eq!((p.pbox.cdf_lo[47], p.pbox.cdf_hi[47]), (1.0, 1.0));
+}
+
+#[test]
+fn an_input_that_varies_from_trial_to_trial_leaves_no_pbox() {
+    let rows = nested_rows(12, 0.4);
+    let dir = fresh_dir("nested-varies");
+    write(&dir, NESTED_VALIDATED, &["p", "q"], &["angle"], &rows, 9, &scrambled(rows.len()));
+    let file = dir.join("manifest.json");
+    let mut m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    m["inputs"][0]["kind"] = "varies".into();
+    std::fs::write(&file, serde_json::to_string(&m).unwrap()).unwrap();
+    let (_, s) = summarize(&dir, &Options::default()).unwrap();
+    assert!(s.pbox.is_empty());
+    assert!(s.notes.iter().any(|n| n.contains("no p-box") && n.contains("inputs.p")), "{:?}", s.notes);
+    // the variance split does not read kinds: it is the same
+    assert_eq!(s.variance_split.len(), 1);
 }
 
 #[test]

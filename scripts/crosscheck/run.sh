@@ -3,6 +3,7 @@
 #   saltelli-salib.txt  Saltelli S1 and Jansen ST against SALib's, on the rows of
 #                       studies/crosscheck-saltelli.toml (an offset linear model with per-run noise)
 #   gp-sklearn.txt      the Gaussian-process fits of committed surrogates against scikit-learn's
+#   pbox-scipy.txt      the p-box section of the committed nested study against numpy and scipy
 # Needs python3 with pyarrow, SALib and scikit-learn (`pip install pyarrow SALib scikit-learn`).
 #
 #   scripts/crosscheck/run.sh
@@ -27,4 +28,8 @@ versions() { python3 -c "import importlib.metadata as m, sys; print(', '.join(f'
     results/table2/nested-quick/summary/surrogate-angle_deg.json results/apparatus/lhs/summary/surrogate-angle_deg.json \
     results/rolling-calibration/summary/surrogate-angle_deg.json
 } > "$out/gp-sklearn.tmp" && mv "$out/gp-sklearn.tmp" "$out/gp-sklearn.txt"
-cat "$out/saltelli-salib.txt" "$out/gp-sklearn.txt"
+{
+  echo "# scripts/crosscheck/run.sh on $(lscpu | sed -n 's/^Model name: *//p'), $(date -u +%F); $(versions scipy numpy)"
+  python3 scripts/crosscheck/pbox_scipy.py results/table2/nested
+} > "$out/pbox-scipy.tmp" && mv "$out/pbox-scipy.tmp" "$out/pbox-scipy.txt"
+cat "$out/saltelli-salib.txt" "$out/gp-sklearn.txt" "$out/pbox-scipy.txt"

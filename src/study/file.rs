@@ -3,7 +3,7 @@
 //! Every error is an [`InputError`] naming the file, the field, what is allowed and the line
 //! (from toml's spans), so `uq plan` can refuse a bad study before it writes anything.
 
-use super::inputs::{Dist, Input};
+use super::inputs::{Dist, Input, Kind};
 use super::registry;
 use crate::error::{nearest, InputError};
 use crate::model::analytic::NOISE_SEED_INPUT;
@@ -203,7 +203,7 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
         ("command", table) => {
             let mut leaves = Vec::new();
             flatten_inputs(&raw.inputs, "", &mut leaves)?;
-            let names: Vec<String> = leaves.into_iter().map(|(n, _)| n).collect();
+            let names: Vec<String> = leaves.into_iter().map(|l| l.name).collect();
             Box::new(registry::build_command(table.as_ref(), path, &names, false)?)
         }
         (_, Some(_)) => return Err(InputError::new("command", format!("model {} takes no [command] table", raw.model))),
@@ -225,10 +225,10 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     {
         // carried to the model as a fixed input, so the plan records it beside noise_sd; the
         // default ("placement") adds nothing, and leaves every earlier plan as it was
-        leaves.push((NOISE_SEED_INPUT.to_string(), Dist::Fixed { value: 1.0 }));
+        leaves.push(Leaf { name: NOISE_SEED_INPUT.to_string(), dist: Dist::Fixed { value: 1.0 }, kind: None });
     }
     flatten_inputs(&table, "", &mut leaves)?;
-    if let Some((name, _)) = leaves.iter().find(|(name, _)| !known.contains(name)) {
+    if let Some(Leaf { name, .. }) = leaves.iter().find(|l| !known.contains(&l.name)) {
         let hint = match nearest(name, known.iter().map(String::as_str)) {
             Some(n) => format!("; did you mean {n}?"),
             None => String::new(),
@@ -242,14 +242,14 @@ fn validate(raw: RawStudy, source: &str, path: &Path) -> Result<Study, InputErro
     // file's order is kept, as it is the plan's column order.
     let untied: Vec<Input> = leaves
         .iter()
-        .filter(|(_, dist)| !matches!(dist, Dist::SameAs { .. }))
-        .map(|(name, dist)| Input::new(name, dist.clone()))
+        .filter(|l| !matches!(l.dist, Dist::SameAs { .. }))
+        .map(|l| Input::new(&l.name, l.dist.clone())?.with_kind(l.kind))
         .collect::<Result<_, _>>()?;
     let inputs: Vec<Input> = leaves
         .iter()
-        .map(|(name, dist)| match dist {
-            Dist::SameAs { input } => Input::tied(name, input, &untied),
-            _ => Ok(untied.iter().find(|i| i.name == *name).expect("built above").clone()),
+        .map(|l| match &l.dist {
+            Dist::SameAs { input } => Input::tied(&l.name, input, &untied)?.with_kind(l.kind),
+            _ => Ok(untied.iter().find(|i| i.name == l.name).expect("built above").clone()),
         })
         .collect::<Result<_, _>>()?;
 
@@ -366,17 +366,28 @@ fn noise_seed(v: &toml::Value) -> Result<NoiseSeed, InputError> {
     }
 }
 
-fn flatten_inputs(table: &toml::Table, prefix: &str, out: &mut Vec<(String, Dist)>) -> Result<(), InputError> {
+/// One leaf of `[inputs]`: a dotted name, its distribution and the kind the file gives it.
+struct Leaf {
+    name: String,
+    dist: Dist,
+    kind: Option<Kind>,
+}
+
+fn flatten_inputs(table: &toml::Table, prefix: &str, out: &mut Vec<Leaf>) -> Result<(), InputError> {
     for (key, value) in table {
         let name = if prefix.is_empty() { key.clone() } else { format!("{prefix}.{key}") };
         match value {
-            toml::Value::Float(x) => out.push((name, Dist::Fixed { value: *x })),
-            toml::Value::Integer(x) => out.push((name, Dist::Fixed { value: *x as f64 })),
+            toml::Value::Float(x) => out.push(Leaf { name, dist: Dist::Fixed { value: *x }, kind: None }),
+            toml::Value::Integer(x) => out.push(Leaf { name, dist: Dist::Fixed { value: *x as f64 }, kind: None }),
             toml::Value::Table(t) if t.contains_key("dist") => {
-                let dist: Dist = value.clone().try_into().map_err(|e: toml::de::Error| {
+                // `kind` says what the uncertainty is, not how it is drawn: it is read beside
+                // the distribution rather than inside it
+                let mut t = t.clone();
+                let kind = t.remove("kind").map(|k| Kind::parse(&name, &k)).transpose()?;
+                let dist: Dist = toml::Value::Table(t).try_into().map_err(|e: toml::de::Error| {
                     InputError::new(format!("inputs.{name}"), e.message().trim().replace('\n', " "))
                 })?;
-                out.push((name, dist));
+                out.push(Leaf { name, dist, kind });
             }
             toml::Value::Table(t) => flatten_inputs(t, &name, out)?,
             other => {
@@ -387,7 +398,7 @@ fn flatten_inputs(table: &toml::Table, prefix: &str, out: &mut Vec<(String, Dist
             }
         }
     }
-    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out.sort_by(|a, b| a.name.cmp(&b.name));
     Ok(())
 }
 

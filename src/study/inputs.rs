@@ -2,7 +2,7 @@
 //!
 //! Inputs are written as a tree in the study file (`[inputs.pp] restitution = {...}`) and named by
 //! their dotted path (`pp.restitution`), the form a model's [`crate::model::Model::input_names`]
-//! uses. A leaf is a number (fixed) or a table with a `dist` key.
+//! uses. A leaf is a number (fixed) or a table with a `dist` key, and optionally a `kind`.
 
 use super::sampling::Marginal;
 use crate::error::InputError;
@@ -73,6 +73,46 @@ impl Dist {
     }
 }
 
+/// What a drawn input's uncertainty is in the experiment being predicted (Oberkampf & Roy
+/// 2010, ch. 2 and 13): one value there that is not known (epistemic), or a value that changes
+/// from trial to trial (aleatory). A nested design draws the first in its outer loop and varies
+/// the second, with the placement, in its inner one; a validation compares only the second
+/// with the experiment's trial-to-trial spread.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    /// The default for every drawn input: the inputs of uq's models are properties of one
+    /// material, one apparatus or one numerical setting, which an experiment's trials share.
+    #[default]
+    FixedUnknown,
+    Varies,
+}
+
+impl Kind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::FixedUnknown => "fixed_unknown",
+            Kind::Varies => "varies",
+        }
+    }
+
+    pub fn is_fixed_unknown(&self) -> bool {
+        *self == Kind::FixedUnknown
+    }
+
+    /// Parses the `kind` of `inputs.<name>`.
+    pub fn parse(name: &str, v: &toml::Value) -> Result<Kind, InputError> {
+        let field = format!("inputs.{name}.kind");
+        let allowed = "allowed: \"fixed_unknown\" (one value in the experiment, not known; the default) or \"varies\" (from trial to trial)";
+        match v.as_str() {
+            Some("fixed_unknown") => Ok(Kind::FixedUnknown),
+            Some("varies") => Ok(Kind::Varies),
+            Some(other) => Err(InputError::new(field, format!("{other:?} is not a kind of uncertainty; {allowed}"))),
+            None => Err(InputError::new(field, format!("expected a string, found a {}; {allowed}", v.type_str()))),
+        }
+    }
+}
+
 /// The physically allowed values of an input, known from its name.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PhysicalRange {
@@ -135,6 +175,8 @@ pub struct Input {
     pub dist: Dist,
     pub range: PhysicalRange,
     pub marginal: Marginal,
+    /// Its kind of uncertainty (a tied input's is its source's; a fixed one is known).
+    pub kind: Kind,
 }
 
 impl Input {
@@ -194,7 +236,23 @@ impl Input {
             Dist::SameAs { .. } => unreachable!("a same_as input is built by Input::tied"),
         }
         let marginal = Marginal::new(&format!("inputs.{name}"), &dist, &range)?;
-        Ok(Input { name: name.to_string(), dist, range, marginal })
+        Ok(Input { name: name.to_string(), dist, range, marginal, kind: Kind::default() })
+    }
+
+    /// The input with its kind of uncertainty as the study file gives it (`None`: the default).
+    /// A fixed input is known, and a tied one takes its source's kind: neither takes one.
+    pub fn with_kind(mut self, kind: Option<Kind>) -> Result<Input, InputError> {
+        let Some(kind) = kind else { return Ok(self) };
+        let why = match self.dist {
+            Dist::Fixed { .. } => Some("a fixed input is known: only a drawn input has a kind of uncertainty"),
+            Dist::SameAs { .. } => Some("a same_as input takes the kind of the input it copies"),
+            _ => None,
+        };
+        if let Some(why) = why {
+            return Err(InputError::new(format!("inputs.{}.kind", self.name), why));
+        }
+        self.kind = kind;
+        Ok(self)
     }
 
     /// An input whose value is `source`'s in every run; it takes `source`'s distribution, which
@@ -219,7 +277,7 @@ impl Input {
             ));
         }
         let dist = Dist::SameAs { input: source.to_string() };
-        Ok(Input { name: name.to_string(), dist, range, marginal: src.marginal.clone() })
+        Ok(Input { name: name.to_string(), dist, range, marginal: src.marginal.clone(), kind: src.kind })
     }
 
     pub fn is_fixed(&self) -> bool {

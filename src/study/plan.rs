@@ -6,7 +6,7 @@
 //! depends on which worker runs what.
 
 use super::file::{FrictionPolicy, Study};
-use super::inputs::Dist;
+use super::inputs::{Dist, Kind};
 use super::sampling::{design_rows, placements};
 use crate::error::InputError;
 use crate::model::Seeds;
@@ -41,6 +41,10 @@ pub struct InputNote {
     /// The smallest and largest planned values.
     pub planned_min: f64,
     pub planned_max: f64,
+    /// Its kind of uncertainty; written only when it is not the default, so a study that does
+    /// not name kinds plans the same manifest as before kinds existed.
+    #[serde(default, skip_serializing_if = "Kind::is_fixed_unknown")]
+    pub kind: Kind,
 }
 
 /// How many samples the `dynamic <= static` policy changed, per contact type.
@@ -205,6 +209,7 @@ impl Plan {
                     sd,
                     planned_min: column.clone().fold(f64::INFINITY, f64::min),
                     planned_max: column.fold(f64::NEG_INFINITY, f64::max),
+                    kind: input.kind,
                 }
             })
             .collect();

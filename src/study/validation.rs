@@ -91,6 +91,25 @@ pub struct ValidationSpec {
     pub outputs: Option<Vec<String>>,
 }
 
+impl ValidationSpec {
+    /// The experiment's distribution as the spec assumes it.
+    pub fn experiment_distribution(&self) -> crate::stats::Distribution {
+        use crate::stats::{Distribution, Normal, TruncatedNormal};
+        let e = &self.experiment;
+        match self.assume {
+            Assumption::Normal => {
+                Distribution::Normal(Normal::new("validation.experiment", e.mean, e.sd).expect("checked when parsed"))
+            }
+            Assumption::TruncatedNormal => {
+                let (lo, hi) = (e.min.unwrap_or(f64::NEG_INFINITY), e.max.unwrap_or(f64::INFINITY));
+                Distribution::TruncatedNormal(
+                    TruncatedNormal::new("validation.experiment", e.mean, e.sd, f64::INFINITY, (lo, hi)).expect("checked when parsed"),
+                )
+            }
+        }
+    }
+}
+
 const KEYS: [&str; 6] = ["output", "experiment", "simulation", "assume", "u_num", "outputs"];
 const FIGURE_KEYS: [&str; 5] = ["n", "min", "max", "mean", "sd"];
 

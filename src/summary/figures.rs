@@ -3,7 +3,6 @@
 
 use super::distribution::values;
 use crate::results::Results;
-use super::validation::experiment_distribution;
 use super::Summary;
 use crate::plot::cdf::CdfPlot;
 use crate::plot::chart::{Marker, Series};
@@ -38,6 +37,7 @@ pub fn figures(results: &Results, summary: &Summary) -> Vec<Figure> {
         out.extend(scatter(results, summary, name, k));
         out.extend(tornados(summary, name));
     }
+    out.extend(super::pbox::figures(&summary.pbox, summary.spec.as_ref()));
     out.extend(super::levels::report::figures(summary));
     out.extend(super::surrogate::report::figures(summary));
     out
@@ -64,7 +64,7 @@ fn distribution_figures(summary: &Summary, name: &str, x: &[f64]) -> Vec<Figure>
     let spec = summary.spec.as_ref().filter(|s| s.output == name);
     let (mut pdfs, mut cdfs, mut markers) = (Vec::new(), Vec::new(), Vec::new());
     if let (Some(v), Some(spec)) = (validated, spec) {
-        let exp = experiment_distribution(spec);
+        let exp = spec.experiment_distribution();
         let (lo, hi) = (v.d - 4.0 * v.experiment.sd, v.d + 4.0 * v.experiment.sd);
         let (xlo, xhi) = x.iter().fold((lo, hi), |(a, b), &v| (a.min(v), b.max(v)));
         let h = 1e-4 * v.experiment.sd;

@@ -109,6 +109,7 @@ pub fn headline(s: &Summary) -> Value {
         "sensitivity": sensitivity,
         "sobol": sobol,
         "variance_split": variance,
+        "pbox": super::pbox::headline(&s.pbox),
         "levels": super::levels::report::headline(s),
         "surrogate": super::surrogate::report::headline(s),
         "surrogate_requested": s.options.surrogate == super::surrogate::Mode::Always,

@@ -13,6 +13,7 @@ pub mod figures;
 pub mod headline;
 pub mod levels;
 pub mod output;
+pub mod pbox;
 pub mod report;
 pub mod selection;
 pub mod sensitivity;
@@ -74,6 +75,8 @@ pub struct Summary {
     pub sensitivity: Vec<sensitivity::Correlations>,
     pub sobol: Vec<sensitivity::SobolRow>,
     pub variance_split: Vec<sensitivity::VarianceSplit>,
+    /// The p-box of a nested design.
+    pub pbox: Vec<pbox::PBoxOutput>,
     /// The per-level analysis of a grid study.
     pub levels: Option<levels::Levels>,
     /// A Gaussian-process surrogate of each analysed output, where the runs allow one.
@@ -128,6 +131,10 @@ pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
     let sensitivity = sensitivity::correlations(&est, &mut notes);
     let sobol = sensitivity::sobol(&est, &mut notes);
     let variance_split = sensitivity::variance_split(&est, &mut notes);
+    let mut pbox = pbox::analyse(&results, &selection, &outputs, spec.as_ref(), options, &mut notes);
+    for p in &mut pbox {
+        p.var_epistemic = variance_split.iter().find(|v| v.output == p.output && v.method == "nested").map(|v| v.parameters);
+    }
     let levels = levels::analyse(&results, &selection, spec.as_ref(), options, seed, &mut notes)?;
     let surrogate = surrogate::fit(&results, &selection, &outputs, &varied_inputs, spec.as_ref(), options, seed, &mut notes);
     let summary = Summary {
@@ -142,6 +149,7 @@ pub fn summarize(dir: &Path, options: &Options) -> Result<(Results, Summary)> {
         sensitivity,
         sobol,
         variance_split,
+        pbox,
         levels,
         surrogate,
         spec,

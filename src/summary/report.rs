@@ -139,14 +139,19 @@ pub fn document(results: &Results, s: &Summary, figures: &[Figure]) -> Vec<Block
         } else {
             format!("|E| = {} exceeds u_val = {}: the difference is larger than the stated uncertainties explain, an estimate of the model error.", num(v.e.abs()), num(v.u_val))
         };
+        let placement_only = matches!(sel.design, super::selection::Design::Placement);
         doc.push(Paragraph(format!(
-            "u_val = sqrt(u_num^2 + u_input^2 + u_D^2) (ASME V&V 20-2009). u_input is {}; u_D is the standard uncertainty of the experimental mean. {verdict}",
-            if matches!(sel.design, super::selection::Design::Placement) {
-                "the sampling error of the simulated mean (no input varies)"
+            "u_val = sqrt(u_num^2 + u_input^2 + u_D^2) (ASME V&V 20-2009). u_num, the numerical error, is epistemic (a lack of knowledge of one value); {} u_D, the standard uncertainty of the experimental mean, is the trials' spread averaged. {verdict}",
+            if placement_only {
+                "u_input is only the sampling error of the simulated mean (no input varies), which shrinks with more runs;"
             } else {
-                "the sd of the runs, the input uncertainty propagated by sampling"
+                "u_input, the sd of the runs, is epistemic as far as it is the drawn inputs' spread (their kind is fixed_unknown unless the study says varies), and the placements add their trial-to-trial spread to it;"
             }
         )));
+        // a grid sweeps settings chosen, which no experiment draws: its runs pool nothing unknown
+        if !placement_only && results.manifest.design.kind != crate::study::file::DesignKind::Grid {
+            doc.push(Paragraph("The sd of these runs pools what is fixed but unknown in the experiment (the drawn inputs) with what varies from trial to trial (the placement, the discharge's chaos): the variance ratio compares that pool with the experiment's trial-to-trial sd, which is not like with like. A nested design (placements within parameter samples) keeps the two apart: its p-box and its pooled within-sample sd are the comparison.".into()));
+        }
     }
 
     doc.extend(super::levels::report::blocks(s));
@@ -197,6 +202,7 @@ pub fn document(results: &Results, s: &Summary, figures: &[Figure]) -> Vec<Block
             .collect();
         doc.push(Table(strs(&["output", "parameter samples", "placement variance", "parameter variance", "interaction", "parameters' share"]), rows));
     }
+    doc.extend(super::pbox::blocks(&s.pbox, &s.options));
     if !figures.is_empty() {
         doc.push(Heading(2, "Figures".into()));
         doc.extend((0..figures.len()).map(Figure));

@@ -60,6 +60,7 @@ pub fn tables(summary: &Summary) -> Result<Vec<(&'static str, DataFrame)>> {
         ("sensitivity.parquet", sensitivity(summary)?),
         ("sobol.parquet", sobol(summary)?),
         ("variance_split.parquet", variance_split(summary)?),
+        ("pbox.parquet", super::pbox::table(&summary.pbox)?),
         ("surrogate.parquet", super::surrogate::report::table(summary)?),
     ]
     .into_iter()

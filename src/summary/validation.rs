@@ -15,7 +15,7 @@
 
 use super::distribution::Row;
 use super::selection::{Design, Selection};
-use super::spec::{Assumption, Figures, Unum, ValidationSpec};
+use super::spec::{Figures, Unum, ValidationSpec};
 use super::{Estimate, Options};
 use crate::stats;
 
@@ -66,7 +66,7 @@ pub fn validate(
         return None;
     }
     let exp = &spec.experiment;
-    let experiment = experiment_distribution(spec);
+    let experiment = spec.experiment_distribution();
     let area_metric = stats::area_metric::bootstrap_area_metric(x, &experiment, &options.bootstrap(seed));
     let (mean, sd, n) = (row.mean, row.sd, row.n);
     let inputs_vary = !matches!(selection.design, Design::Placement);
@@ -100,21 +100,4 @@ pub fn validate(
         u_val: vv.u_val,
         e_over_u_val: vv.e_over_u_val,
     })
-}
-
-/// The experiment's distribution as the spec assumes it.
-pub fn experiment_distribution(spec: &ValidationSpec) -> stats::Distribution {
-    let e = &spec.experiment;
-    match spec.assume {
-        Assumption::Normal => stats::Distribution::Normal(
-            stats::Normal::new("validation.experiment", e.mean, e.sd).expect("checked when parsed"),
-        ),
-        Assumption::TruncatedNormal => {
-            let (lo, hi) = (e.min.unwrap_or(f64::NEG_INFINITY), e.max.unwrap_or(f64::INFINITY));
-            stats::Distribution::TruncatedNormal(
-                stats::TruncatedNormal::new("validation.experiment", e.mean, e.sd, f64::INFINITY, (lo, hi))
-                    .expect("checked when parsed"),
-            )
-        }
-    }
 }

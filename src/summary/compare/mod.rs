@@ -30,7 +30,6 @@ use crate::results::Results;
 use super::report::{Block, num, with_interval};
 use super::selection::Design;
 use super::tables::Table;
-use super::validation::experiment_distribution;
 use super::{Estimate, Options, Summary};
 use crate::error::InputError;
 use crate::plot::cdf::CdfPlot;

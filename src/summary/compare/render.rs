@@ -23,7 +23,7 @@ impl Comparison {
             if let Some(spec) = self.members.iter().find_map(|m| m.summary.spec.as_ref().filter(|s| s.output == *output)) {
                 let e = &spec.experiment;
                 let (lo, hi) = (lo.min(e.mean - 4.0 * e.sd), hi.max(e.mean + 4.0 * e.sd));
-                let exp = experiment_distribution(spec);
+                let exp = spec.experiment_distribution();
                 curves.push(Series::new(&format!("experiment: {}", spec.assume.describe(e)), curve(lo, hi, |t| exp.cdf(t))));
                 against = " against the experiment's assumed distribution";
                 // The source study's own simulation columns, as the single-folder CDF draws them.
