@@ -31,6 +31,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 PEERS=$ROOT/scripts/peers
 SCENE=$ROOT/studies/scenes/repose-box.toml
 UQ=${UQ:-$ROOT/target/debug/uq}
+cmdline="scripts/compare-peers.sh $*"
 quick=0 rounds=1 seed=1 out="" span=fixed span_given=0 studies=()
 while [ $# -gt 0 ]; do
   case $1 in
@@ -186,4 +187,10 @@ for peer in ("lammps", "liggghts"):
 PY
 if [ ${#studies[@]} -gt 0 ]; then
   python3 "$PEERS/study_time.py" report "$UQ" "$out" "${studies[@]}"
+fi
+if [ $quick = 0 ]; then
+  # the figures as JSON, round by round and over the rounds (docs/performance.md cites them)
+  python3 "$PEERS/bench_summary.py" "$UQ" "$out" "$cmdline" "${studies[@]}" > "$out/summary.json.tmp"
+  mv "$out/summary.json.tmp" "$out/summary.json"
+  echo "compare-peers: $out/summary.json"
 fi

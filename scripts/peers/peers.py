@@ -127,7 +127,10 @@ def loop(log):
     falls as particles leave), by the trapezoid rule; seconds from the `Loop time` lines."""
     text = open(log).read()
     secs = sum(float(m.group(1)) for m in re.finditer(r"Loop time of ([0-9.eE+-]+) on", text))
-    points = sorted({int(m.group(1)): int(m.group(2)) for m in re.finditer(r"(?m)^\s*(\d+)\s+[0-9.eE+-]+\s+(\d+)(?:\s+[0-9.eE+-]+)*\s*$", text)}.items())
+    # within a line only ([ \t], not \s): a pattern free to cross newlines swallows a whole
+    # thermo block as the further columns of its first line
+    line = r"(?m)^[ \t]*(\d+)[ \t]+[0-9.eE+-]+[ \t]+(\d+)(?:[ \t]+[0-9.eE+-]+)*[ \t]*$"
+    points = sorted({int(m.group(1)): int(m.group(2)) for m in re.finditer(line, text)}.items())
     steps = sum((s1 - s0) * 0.5 * (a0 + a1) for (s0, a0), (s1, a1) in zip(points, points[1:]))
     print(f"{steps:.0f} {secs:.6g}")
 
