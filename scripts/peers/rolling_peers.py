@@ -200,7 +200,8 @@ def table(uq, out, epsd_dir, sds_dir):
                    uq_sim_settle_s=g(u, "sim_settle_s"), uq_sim_discharge_s=g(u, "sim_discharge_s"), uq_cpu_s=g(u, "cpu_s"),
                    uq_epsd_angle_deg=g(e, "angle_deg"))
         # uq with the peers' single friction coefficient, the same law and cell (--uq-peer-friction).
-        one = os.path.join(out, "runs", f"uq1mu-{r['law']}-mu{r['mu_r']}-eta{r['eta_r']}-p{r['placement']}")
+        # named as the shell names the folder, from the levels as given ("0", not "0.0")
+        one = os.path.join(out, "runs", f"uq1mu-{r['law']}-mu{r['mu_r']:g}-eta{r['eta_r']:g}-p{r['placement']}")
         if os.path.isfile(os.path.join(one, "result.json")):
             o = json.load(open(os.path.join(one, "result.json")))
             cpu = sum(map(float, open(os.path.join(one, "time")).read().split()[-3:-1]))
