@@ -89,13 +89,6 @@ pub enum Kind {
 }
 
 impl Kind {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Kind::FixedUnknown => "fixed_unknown",
-            Kind::Varies => "varies",
-        }
-    }
-
     pub fn is_fixed_unknown(&self) -> bool {
         *self == Kind::FixedUnknown
     }
